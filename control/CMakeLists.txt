@@ -1,0 +1,9 @@
+# SPDX-License-Identifier: MIT
+# Pure algorithms: std + Eigen only (Ipopt in mpc). Order = dependency order.
+add_subdirectory(core)
+add_subdirectory(model)
+add_subdirectory(estimation)
+add_subdirectory(footstep)
+add_subdirectory(mpc)
+add_subdirectory(wbc)
+add_subdirectory(safety)

@@ -1,0 +1,37 @@
+// SPDX-License-Identifier: MIT
+// Output of the SRBD MPC: node trajectory of CoM, orientation, feet and contact forces, published to the RT loop.
+#pragma once
+
+#include <array>
+#include <cstdint>
+
+#include "control/core/robot_dims.hpp"
+#include "control/core/status.hpp"
+
+namespace strider::core {
+
+struct MpcNode {
+  Vec3 r = Vec3::Zero();                                  ///< CoM position, world [m]
+  Eigen::Vector4d quat = Eigen::Vector4d(0, 0, 0, 1);     ///< body (torso) orientation quat_WB (x y z w)
+  Vec3 rd = Vec3::Zero();                                 ///< CoM velocity [m/s]
+  Vec3 w = Vec3::Zero();                                  ///< body angular velocity, world frame [rad/s]
+  std::array<Vec3, kNumFeet> p_foot{};                    ///< sole centres [m]
+  std::array<Vec3, kNumFeet> pd_foot{};                   ///< sole velocities [m/s]
+  std::array<Vec3, kNumFeet> pdd_foot{};                  ///< sole accelerations over the interval [m/s^2]
+  /// Contact forces at the MPC's line-contact points, world frame [N], held over the interval that starts here.
+  std::array<std::array<Vec3, kMpcPointsPerFoot>, kNumFeet> force{};
+  std::array<bool, kNumFeet> stance{};                    ///< foot in contact over the interval that starts here
+};
+
+struct MpcPlan {
+  std::uint64_t seq = 0;        ///< 0 = no plan yet
+  double t0 = 0.0;              ///< time of the state the solve started from; node k is at t0 + k dt [s]
+  double dt = 0.075;            ///< node spacing [s]
+  Status status = Status::kNotInitialised;
+  int iterations = 0;
+  double solve_ms = 0.0;        ///< wall-clock solve time (not deterministic)
+  std::uint32_t contact_plan_seq = 0;  ///< ContactPlan::seq the solve used
+  std::array<MpcNode, kMpcNodes> node{};
+};
+
+}  // namespace strider::core

@@ -1,0 +1,2 @@
+# SPDX-License-Identifier: MIT
+# control/estimation: filled in by its issue.

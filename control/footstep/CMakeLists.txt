@@ -1,0 +1,2 @@
+# SPDX-License-Identifier: MIT
+# control/footstep: filled in by its issue.

@@ -1,0 +1,2 @@
+# SPDX-License-Identifier: MIT
+# control/model: filled in by its issue.

@@ -1,0 +1,2 @@
+# SPDX-License-Identifier: MIT
+# control/mpc: filled in by its issue.

@@ -1,0 +1,2 @@
+# SPDX-License-Identifier: MIT
+# control/safety: filled in by its issue.

@@ -1,0 +1,2 @@
+# SPDX-License-Identifier: MIT
+# control/wbc: filled in by its issue.

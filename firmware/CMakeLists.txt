@@ -1,0 +1,7 @@
+# SPDX-License-Identifier: MIT
+# Composition root: main()s, thread setup, RT loop, mode machine, config loading, log sink.
+# The allocation counter is built in every configuration (the control-only cross build needs it for its tests).
+strider_add_library(NAME alloc_counter SRCS alloc_counter.cpp)
+if(STRIDER_CONTROL_ONLY)
+  return()
+endif()

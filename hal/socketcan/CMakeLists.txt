@@ -1,0 +1,2 @@
+# SPDX-License-Identifier: MIT
+# hal/socketcan: filled in by [can].

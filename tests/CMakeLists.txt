@@ -1,0 +1,9 @@
+# SPDX-License-Identifier: MIT
+# GoogleTest suites mirroring the tree. Labels: unit, no_alloc, sim, timing, vcan, cross.
+add_library(strider_test_support INTERFACE)
+add_library(strider::test_support ALIAS strider_test_support)
+target_include_directories(strider_test_support INTERFACE ${PROJECT_SOURCE_DIR})
+target_compile_definitions(strider_test_support INTERFACE STRIDER_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_link_libraries(strider_test_support INTERFACE strider::alloc_counter)
+
+add_subdirectory(control)

@@ -1,0 +1,2 @@
+# SPDX-License-Identifier: MIT
+# Offline tools (plots, CAN-side simulator, jitter tool).
