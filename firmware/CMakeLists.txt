@@ -5,3 +5,9 @@ strider_add_library(NAME alloc_counter SRCS alloc_counter.cpp)
 if(STRIDER_CONTROL_ONLY)
   return()
 endif()
+
+# Config loading (URDF, YAML): init-time only.
+strider_add_library(NAME config
+  SRCS config/urdf_loader.cpp
+  DEPS strider::core
+  PRIVATE_DEPS PkgConfig::URDFDOM yaml-cpp)

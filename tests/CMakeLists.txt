@@ -7,3 +7,10 @@ target_compile_definitions(strider_test_support INTERFACE STRIDER_SOURCE_DIR="${
 target_link_libraries(strider_test_support INTERFACE strider::alloc_counter)
 
 add_subdirectory(control)
+if(NOT STRIDER_CONTROL_ONLY)
+  add_subdirectory(firmware)
+  if(STRIDER_WITH_ODE)
+    add_subdirectory(sim_hal)
+  endif()
+  add_subdirectory(bench)
+endif()

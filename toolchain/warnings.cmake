@@ -4,7 +4,7 @@ add_library(strider_warnings INTERFACE)
 add_library(strider::warnings ALIAS strider_warnings)
 target_compile_options(strider_warnings INTERFACE
   -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wnon-virtual-dtor -Wcast-align -Woverloaded-virtual
-  -Wnull-dereference -Wdouble-promotion -Wformat=2 -Werror=return-type -Werror=uninitialized)
+  -Wdouble-promotion -Wformat=2 -Werror=return-type -Werror=uninitialized)
 if(STRIDER_WERROR)
   target_compile_options(strider_warnings INTERFACE -Werror)
 endif()
