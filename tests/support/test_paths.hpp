@@ -7,6 +7,6 @@
 namespace strider::test {
 
 inline std::string SourcePath(const std::string& relative) { return std::string(STRIDER_SOURCE_DIR) + "/" + relative; }
-inline std::string ModelPath() { return SourcePath("robot/draco3.urdf"); }
+inline std::string ModelPath() { return SourcePath("firmware/robot/draco3.urdf"); }
 
 }  // namespace strider::test
