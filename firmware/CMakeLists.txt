@@ -8,6 +8,12 @@ endif()
 
 # Config loading (URDF, YAML): init-time only.
 strider_add_library(NAME config
-  SRCS config/urdf_loader.cpp
-  DEPS strider::core
-  PRIVATE_DEPS PkgConfig::URDFDOM yaml-cpp)
+  SRCS config/urdf_loader.cpp config/yaml_fields.cpp
+  DEPS strider::core yaml-cpp
+  PRIVATE_DEPS PkgConfig::URDFDOM)
+
+# Scenario files and their validation.
+strider_add_library(NAME scenario
+  SRCS scenario.cpp
+  DEPS strider::config)
+target_compile_definitions(strider_scenario PRIVATE STRIDER_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}")

@@ -1,0 +1,65 @@
+// SPDX-License-Identifier: MIT
+// Scenario files (YAML, ../shared/DESIGN.md §6): duration, walk, pushes, moving obstacles, goal. Built-ins ship as
+// files in firmware/scenarios/.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "control/core/robot_description.hpp"
+#include "control/core/robot_dims.hpp"
+
+namespace strider::firmware {
+
+struct WalkSpec {
+  bool enabled = false;
+  int steps = 0;                ///< footsteps
+  double step_length_m = 0.2;   ///< forward distance from one footstep to the next (left to right)
+  double step_width_m = 0.2;    ///< lateral distance between the feet
+  double step_time_s = 0.75;    ///< one step: swing + double stance
+  double start_s = 1.0;         ///< when walking starts
+  double heading_rad = 0.0;     ///< walking direction in the world (extension; 0 = +x)
+};
+
+struct PushSpec {
+  double at_s = 0.0;
+  core::Vec3 force_n = core::Vec3::Zero();  ///< world frame, on the torso
+  double duration_s = 0.1;
+};
+
+/// A shape moving in a straight line from start_xyz to stop_xyz during [move_start_s, move_start_s +
+/// move_duration_s], then at rest.
+struct ObstacleSpec {
+  core::ShapeType shape = core::ShapeType::kSphere;
+  core::Vec3 size = core::Vec3::Zero();  ///< sphere (r); vertical cylinder (r, height); box half extents
+  core::Vec3 start_xyz = core::Vec3::Zero();
+  core::Vec3 stop_xyz = core::Vec3::Zero();
+  double move_start_s = 0.0;
+  double move_duration_s = 0.0;
+};
+
+struct Scenario {
+  std::string name;
+  std::string source;  ///< file it was read from
+  double duration_s = 10.0;
+  WalkSpec walk;
+  std::vector<PushSpec> pushes;
+  std::vector<ObstacleSpec> obstacles;
+  std::optional<double> goal_x_m;  ///< goal_reached when the base passes it (along the walking heading)
+};
+
+/// Directory of the built-in scenario files.
+std::string BuiltinScenarioDir();
+
+/// Loads a scenario by built-in name ("stand", "walk", "push", "obstacle") or by file path.
+/// @throws core::ConfigError naming the file, the key and the allowed range. @rt init-only
+Scenario LoadScenario(const std::string& name_or_path);
+
+/// Parses scenario YAML text; `origin` names it in messages.
+Scenario ParseScenario(const std::string& yaml, const std::string& origin);
+
+/// Writes a scenario as YAML that ParseScenario reads back to the same values (campaign failure files).
+std::string ScenarioToYaml(const Scenario& s);
+
+}  // namespace strider::firmware
