@@ -1,2 +1,3 @@
 # SPDX-License-Identifier: MIT
-# control/estimation: filled in by its issue.
+# Floating-base state estimation (std + Eigen).
+strider_add_library(NAME estimation SRCS state_estimator.cpp DEPS strider::core)

@@ -1,2 +1,2 @@
 # SPDX-License-Identifier: MIT
-# Tests of control/estimation.
+strider_add_test(NAME state_estimator_test SRCS state_estimator_test.cpp LABELS unit DEPS strider::estimation)
