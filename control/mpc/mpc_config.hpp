@@ -1,0 +1,87 @@
+// SPDX-License-Identifier: MIT
+// Configuration of the SRBD nonlinear MPC (paper Sec. IV-V): model constants, cost weights and Ipopt options.
+#pragma once
+
+#include <array>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "control/core/robot_dims.hpp"
+
+namespace strider::mpc {
+
+/// Cost weights. Every weight multiplies a squared norm summed over the nodes (node terms, k = 1..N) or over the
+/// intervals (input terms, k = 0..N-1); see srbd_problem.hpp for the exact objective.
+struct MpcWeights {
+  // --- the paper's terms ---
+  double com_height = 2.0e3;   ///< Lambda_CoM,z, eq. 14 [1/m^2]
+  double foot_xy = 20.0;       ///< Lambda_c,xy, eq. 15, per contact point [1/m^2]; must be < foot_z
+  double foot_z = 2.0e3;       ///< Lambda_c,z, eq. 15, per contact point [1/m^2]
+  double com_acc = 2.0e-2;     ///< Lambda_rddot, eq. 16 [s^4/m^2]
+  double force = 1.0e-5;       ///< Lambda_W, eq. 16, per contact point [1/N^2]
+  double ang_vel = 2.0;        ///< Lambda_omega, eq. 16 [s^2/rad^2]
+  // --- beyond the paper (documented in srbd_problem.hpp) ---
+  double foot_acc = 1.0e-3;    ///< penalty on the foot accelerations c_ddot (keeps the KKT regular) [s^4/m^2]
+  double ray_reg = 1.0e-7;     ///< regularisation of the friction-pyramid ray weights (1-D null space) [1/N^2]
+  double orientation = 2.0e2;  ///< quaternion toward upright with the plan's heading [-]
+  double com_xy = 5.0;         ///< weak CoM x-y reference: mid-point of the feet references [1/m^2]
+};
+
+/// Ipopt options and the receding-horizon policy.
+struct MpcSolverOptions {
+  int max_iter_warm = 8;            ///< iteration cap of a warm-started solve
+  int max_iter_cold = 100;          ///< iteration cap of a cold solve
+  double tol = 1e-3;                ///< Ipopt `tol` (scaled NLP error)
+  double acceptable_tol = 1e-2;     ///< Ipopt `acceptable_tol`
+  int acceptable_iter = 1;          ///< Ipopt `acceptable_iter` (consecutive acceptable iterates to stop)
+  double constr_viol_tol = 1e-4;    ///< Ipopt `constr_viol_tol` (dynamics defects) [m, rad, m/s]
+  double acceptable_constr_viol_tol = 1e-3;  ///< Ipopt `acceptable_constr_viol_tol`
+  double mu_init_warm = 1e-4;       ///< Ipopt `mu_init` for warm starts
+  double bound_push_warm = 1e-6;    ///< warm_start_bound_push / _frac / slack_bound_push / mult_bound_push
+  /// Wall-clock budget per solve, checked by Ipopt once per iteration (intermediate callback) [s]. <= 0 disables
+  /// (lockstep simulation: only the iteration caps bound the solve, which keeps it deterministic).
+  double time_budget_s = 0.05;
+  /// Ipopt `max_cpu_time` [s]: process CPU time (all threads), checked once per iteration. <= 0 disables.
+  double max_cpu_time_s = 0.06;
+  /// A solve whose wall time exceeds this is "late" and treated as failed [s]. <= 0 disables.
+  double late_after_s = 0.075;
+  int cold_start_after_failures = 3;  ///< K: consecutive failures after which the next solve starts cold
+  double max_warm_shift_s = 0.6;    ///< an older previous solution is not used as warm start [s]
+  std::string linear_solver = "mumps";
+  int mumps_pivot_order = 7;        ///< MUMPS ICNTL(7): 0 AMD, 2 AMF, 3 SCOTCH, 4 PORD, 5 METIS, 6 QAMD, 7 auto
+  double mumps_pivtol = 1e-6;       ///< Ipopt `mumps_pivtol`
+  int mumps_mem_percent = 1000;     ///< Ipopt `mumps_mem_percent`
+  int print_level = 0;              ///< Ipopt `print_level`
+  bool print_timing_statistics = false;  ///< Ipopt `print_timing_statistics`
+  /// Further Ipopt options, applied last (tests: derivative_test, output_file, ...). Init-time data.
+  std::vector<std::pair<std::string, std::string>> string_options;
+  std::vector<std::pair<std::string, double>> numeric_options;
+  std::vector<std::pair<std::string, int>> integer_options;
+};
+
+/// Model constants and policy of the MPC. Validated by MpcSolver::Init (ConfigError names the field).
+struct MpcConfig {
+  double mass = 39.15;  ///< robot mass m [kg]
+  /// Constant centroidal inertia in the body (torso) frame B [kg m^2]. The firmware computes it from the robot model
+  /// in the nominal stance; until then this documented placeholder (DRACO3-sized, symmetric positive definite) is used.
+  core::Mat3 inertia_B = (core::Mat3() << 3.6, 0, 0, 0, 3.3, 0, 0, 0, 0.75).finished();
+  double gravity = 9.81;  ///< [m/s^2], along -z of W
+  double dt = 0.075;      ///< node spacing T/N [s] (paper: T = 1.5 s, N = 20)
+  double mu = 0.5;        ///< static friction coefficient of eq. 17
+  /// Line-contact points (paper Fig. 1, N_v = 2) relative to the sole centre, in the contact frame S (x = heading,
+  /// z = normal) [m]. The two feet's lines are not parallel: the left foot's runs from rear-outer to front-inner, the
+  /// right foot's mirrors it.
+  std::array<std::array<core::Vec3, core::kMpcPointsPerFoot>, core::kNumFeet> point_offset_S = {{
+      {{core::Vec3(0.08, -0.03, 0.0), core::Vec3(-0.08, 0.03, 0.0)}},
+      {{core::Vec3(0.08, 0.03, 0.0), core::Vec3(-0.08, -0.03, 0.0)}},
+  }};
+  double com_height = 0.70;  ///< r_z,ref of eq. 14 above the mean sole height of the references [m]
+  MpcWeights weights;
+  MpcSolverOptions solver;
+};
+
+/// Throws core::ConfigError naming the first invalid field and its allowed range. @rt init-only
+void ValidateConfig(const MpcConfig& config);
+
+}  // namespace strider::mpc
