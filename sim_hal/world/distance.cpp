@@ -88,8 +88,9 @@ Vec3 ClosestOnSegment(Simplex* s, int ia, int ib) {
 }
 
 // Closest point to the origin on triangle (a, b, c) by its Voronoi regions (vertex, edge, face); reduces the
-// simplex to the supporting vertices. Degenerate (collinear) triangles fall back to their best edge.
-Vec3 ClosestOnTriangle(Simplex* s, const Vec3& a, const Vec3& b, const Vec3& c) {
+// simplex to the supporting vertices. Degenerate (collinear) triangles fall back to their best edge. The vertices
+// are taken by value because callers pass elements of s->p, which are overwritten here.
+Vec3 ClosestOnTriangle(Simplex* s, const Vec3 a, const Vec3 b, const Vec3 c) {
   const Vec3 ab = b - a;
   const Vec3 ac = c - a;
   const double d1 = -ab.dot(a);
@@ -274,11 +275,16 @@ double GjkDistance(const Primitive& a, const Primitive& b) noexcept {
   constexpr int kMaxIterations = 128;
   constexpr double kRelTol = 1e-10;  // relative gap between the upper bound |v| and the lower bound v.w / |v|
   const double margin = Margin(a) + Margin(b);
+  // Start from the support point of A - B towards the origin as seen from the centres; the simplex must contain v so
+  // that |v| decreases strictly from here on.
   Simplex s;
-  // Start from a point of A - B: the difference of the two centres (both inside their shapes).
-  Vec3 v = a.X_WG.p - b.X_WG.p;
+  const Vec3 d0 = a.X_WG.p - b.X_WG.p;
+  if (d0.squaredNorm() == 0.0) return 0.0;  // the centres coincide: overlap
+  Vec3 v = Support(a, -d0) - Support(b, d0);
+  s.p[0] = v;
+  s.n = 1;
   double vv = v.squaredNorm();
-  if (vv == 0.0) return 0.0;
+  if (vv <= 1e-24) return 0.0;
   for (int it = 0; it < kMaxIterations; ++it) {
     const Vec3 w = Support(a, -v) - Support(b, v);
     // w is the support point of A - B along -v: v.w / |v| is a lower bound of the core distance.
