@@ -22,10 +22,10 @@ namespace strider::model {
 
 /// Reduced configuration: [p_WB (3), quat_WB (x y z w), the 25 actuated joint angles in kActuatedJoint order].
 using ReducedConfigVector = Eigen::Matrix<double, 7 + core::kNumActuated, 1>;
-using MatrixNr = Eigen::Matrix<double, core::kNvReduced, core::kNvReduced>;        ///< reduced mass matrix
-using MatrixNvxNr = Eigen::Matrix<double, core::kNv, core::kNvReduced>;            ///< G
-using Matrix6xNr = Eigen::Matrix<double, 6, core::kNvReduced>;                     ///< reduced frame Jacobian
-using Matrix3xNr = Eigen::Matrix<double, 3, core::kNvReduced>;                     ///< reduced CoM Jacobian
+using MatrixNr = Eigen::Matrix<double, core::kNvReduced, core::kNvReduced>;  ///< reduced mass matrix
+using MatrixNvxNr = Eigen::Matrix<double, core::kNv, core::kNvReduced>;      ///< G
+using Matrix6xNr = Eigen::Matrix<double, 6, core::kNvReduced>;               ///< reduced frame Jacobian
+using Matrix3xNr = Eigen::Matrix<double, 3, core::kNvReduced>;               ///< reduced CoM Jacobian
 
 namespace knee_detail {
 constexpr std::array<int, core::kNvReduced> MakeReducedToFull() {
@@ -79,8 +79,7 @@ inline core::VelocityVector ExpandVelocity(const core::ReducedVector& vr) noexce
 inline core::ConfigVector ExpandConfiguration(const ReducedConfigVector& qr) noexcept {
   core::ConfigVector q;
   q.head<7>() = qr.head<7>();
-  for (int a = 0; a < core::kNumActuated; ++a)
-    q(7 + core::kActuatedJoint[static_cast<std::size_t>(a)]) = qr(7 + a);
+  for (int a = 0; a < core::kNumActuated; ++a) q(7 + core::kActuatedJoint[static_cast<std::size_t>(a)]) = qr(7 + a);
   for (int leg = 0; leg < 2; ++leg)
     q(7 + core::kKneeJp[static_cast<std::size_t>(leg)]) = q(7 + core::kKneeJd[static_cast<std::size_t>(leg)]);
   return q;
@@ -90,8 +89,7 @@ inline core::ConfigVector ExpandConfiguration(const ReducedConfigVector& qr) noe
 inline ReducedConfigVector ReduceConfiguration(const core::ConfigVector& q) noexcept {
   ReducedConfigVector qr;
   qr.head<7>() = q.head<7>();
-  for (int a = 0; a < core::kNumActuated; ++a)
-    qr(7 + a) = q(7 + core::kActuatedJoint[static_cast<std::size_t>(a)]);
+  for (int a = 0; a < core::kNumActuated; ++a) qr(7 + a) = q(7 + core::kActuatedJoint[static_cast<std::size_t>(a)]);
   return qr;
 }
 

@@ -76,8 +76,7 @@ core::Status RobotModel::Init(const core::RobotDescription& d) {
     const Eigen::SelfAdjointEigenSolver<Mat3> eig(I, Eigen::EigenvaluesOnly);
     if (!(eig.eigenvalues().minCoeff() > 0.0)) {
       std::ostringstream os;
-      os << name << ": inertia must be positive definite (eigenvalues " << eig.eigenvalues().transpose()
-         << " kg m^2)";
+      os << name << ": inertia must be positive definite (eigenvalues " << eig.eigenvalues().transpose() << " kg m^2)";
       return Fail(os.str());
     }
     mass_[Index(b)] = body.mass;
@@ -111,8 +110,8 @@ core::Status RobotModel::Init(const core::RobotDescription& d) {
   }
 
   if (d.num_frames < 0 || d.num_frames > core::kMaxFrames)
-    return Fail("num_frames " + std::to_string(d.num_frames) + " must be in [0, " +
-                std::to_string(core::kMaxFrames) + "]");
+    return Fail("num_frames " + std::to_string(d.num_frames) + " must be in [0, " + std::to_string(core::kMaxFrames) +
+                "]");
   num_frames_ = d.num_frames;
   for (int f = 0; f < num_frames_; ++f) {
     const auto& frame = d.frames[Index(f)];
@@ -432,12 +431,14 @@ Vec6 RobotModel::ComputeCentroidalBias() noexcept {
 
 Mat3 RobotModel::ComputeLockedInertiaWorld() noexcept {
   EnsureComposite();
-  return Ic_[0].I_o - ParallelAxis(total_mass_, p_AC_);
+  const Mat3 I = Ic_[0].I_o - ParallelAxis(total_mass_, p_AC_);
+  return 0.5 * (I + I.transpose());  // exactly symmetric
 }
 
 Mat3 RobotModel::ComputeLockedInertiaBase() noexcept {
   const Mat3& R0 = X_WB_[0].R;
-  return R0.transpose() * ComputeLockedInertiaWorld() * R0;
+  const Mat3 I = R0.transpose() * ComputeLockedInertiaWorld() * R0;
+  return 0.5 * (I + I.transpose());
 }
 
 }  // namespace strider::model

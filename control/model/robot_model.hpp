@@ -17,9 +17,9 @@ namespace strider::model {
 inline constexpr double kGravity = 9.81;
 
 using Vec6 = Eigen::Matrix<double, 6, 1>;
-using MatrixNv = Eigen::Matrix<double, core::kNv, core::kNv>;     ///< mass matrix (kNv x kNv)
-using Matrix6xNv = Eigen::Matrix<double, 6, core::kNv>;          ///< frame Jacobian, centroidal map
-using Matrix3xNv = Eigen::Matrix<double, 3, core::kNv>;          ///< CoM Jacobian
+using MatrixNv = Eigen::Matrix<double, core::kNv, core::kNv>;  ///< mass matrix (kNv x kNv)
+using Matrix6xNv = Eigen::Matrix<double, 6, core::kNv>;        ///< frame Jacobian, centroidal map
+using Matrix3xNv = Eigen::Matrix<double, 3, core::kNv>;        ///< CoM Jacobian
 
 /// Rigid-body model of the full 27-joint tree on a floating base, with its own workspace (Pinocchio's Model and
 /// Data in one object: use one instance per thread).
@@ -46,6 +46,7 @@ class RobotModel {
 
   /// Message describing why Init() failed (empty after success). @rt init-only
   std::string_view init_error() const { return init_error_; }
+  /// True after a successful Init(). @rt safe
   bool initialised() const noexcept { return initialised_; }
   /// True after a successful Update (queries are meaningful). @rt safe
   bool state_valid() const noexcept { return state_valid_; }
@@ -53,6 +54,7 @@ class RobotModel {
   /// Index of the named frame (every URDF link is a frame: "l_foot_contact", "torso_imu", ...), or -1.
   /// @rt init-only
   int FrameIndex(std::string_view name) const;
+  /// Number of named frames. @rt safe
   int num_frames() const noexcept { return num_frames_; }
   /// Body the frame is attached to (0..kNumBodies-1). @pre 0 <= frame < num_frames(). @rt safe
   int frame_body(int frame) const noexcept { return frame_body_[Index(frame)]; }
@@ -159,13 +161,13 @@ class RobotModel {
   // Model (constant after Init). Joint of body i (i >= 1) is i - 1; its velocity index is 5 + i.
   bool initialised_ = false;
   std::string init_error_;
-  std::array<int, kNb> parent_{};              // parent body of each body (parent_[0] = -1)
-  std::array<Mat3, kNb> R_PJ_{};               // joint frame rotation in the parent body
-  std::array<Vec3, kNb> p_PJ_{};               // joint frame origin in the parent body
-  std::array<Vec3, kNb> axis_{};               // joint axis in the body (= joint) frame
-  std::array<double, kNb> mass_{};             // [kg]
-  std::array<Vec3, kNb> com_B_{};              // CoM in the body frame
-  std::array<Mat3, kNb> I_C_B_{};              // rotational inertia about the CoM, body axes
+  std::array<int, kNb> parent_{};   // parent body of each body (parent_[0] = -1)
+  std::array<Mat3, kNb> R_PJ_{};    // joint frame rotation in the parent body
+  std::array<Vec3, kNb> p_PJ_{};    // joint frame origin in the parent body
+  std::array<Vec3, kNb> axis_{};    // joint axis in the body (= joint) frame
+  std::array<double, kNb> mass_{};  // [kg]
+  std::array<Vec3, kNb> com_B_{};   // CoM in the body frame
+  std::array<Mat3, kNb> I_C_B_{};   // rotational inertia about the CoM, body axes
   double total_mass_ = 0.0;
   int num_frames_ = 0;
   std::array<core::Name, core::kMaxFrames> frame_name_{};
@@ -178,18 +180,18 @@ class RobotModel {
   bool has_velocity_ = false;
   bool composite_valid_ = false;
   std::array<core::Transform, kNb> X_WB_{};
-  std::array<Motion, kNb> S_{};                // joint motion subspace (unit twist) of body i's joint, in A
-  std::array<Inertia, kNb> I_{};               // body inertia about A's origin
-  std::array<Motion, kNb> V_{};                // body twist in A
-  std::array<Motion, kNb> A_drift_{};          // body spatial acceleration at v-dot = 0, no gravity
-  std::array<Inertia, kNb> Ic_{};              // composite inertia of the subtree rooted at each body
-  std::array<Force, kNb> F_{};                 // Ic_i S_i: subtree momentum per unit joint rate (i >= 1)
-  std::array<Force, 6> F_base_{};              // Ic_0 S_base: whole-robot momentum per unit base velocity
-  std::array<Force, kNb> f_drift_{};           // I_i A_drift_i + V_i x* I_i V_i: body force at v-dot = 0, no gravity
-  std::array<Force, kNb> f_{};                 // RNEA body forces (backward-pass workspace)
-  std::array<Motion, kNb> A_{};                // RNEA accelerations (workspace)
+  std::array<Motion, kNb> S_{};        // joint motion subspace (unit twist) of body i's joint, in A
+  std::array<Inertia, kNb> I_{};       // body inertia about A's origin
+  std::array<Motion, kNb> V_{};        // body twist in A
+  std::array<Motion, kNb> A_drift_{};  // body spatial acceleration at v-dot = 0, no gravity
+  std::array<Inertia, kNb> Ic_{};      // composite inertia of the subtree rooted at each body
+  std::array<Force, kNb> F_{};         // Ic_i S_i: subtree momentum per unit joint rate (i >= 1)
+  std::array<Force, 6> F_base_{};      // Ic_0 S_base: whole-robot momentum per unit base velocity
+  std::array<Force, kNb> f_drift_{};   // I_i A_drift_i + V_i x* I_i V_i: body force at v-dot = 0, no gravity
+  std::array<Force, kNb> f_{};         // RNEA body forces (backward-pass workspace)
+  std::array<Motion, kNb> A_{};        // RNEA accelerations (workspace)
   core::VelocityVector v_ = core::VelocityVector::Zero();
-  Vec3 p_AC_ = Vec3::Zero();                   // CoM relative to A's origin
+  Vec3 p_AC_ = Vec3::Zero();  // CoM relative to A's origin
   Vec3 p_WC_ = Vec3::Zero();
   Vec3 v_WC_ = Vec3::Zero();
   Vec6 h_G_ = Vec6::Zero();

@@ -49,8 +49,8 @@ DartReference::DartReference(const std::string& urdf_path) : impl_(std::make_uni
   impl_->root_pos = root->getIndexInSkeleton(0);
   const auto r = static_cast<Eigen::Index>(impl_->root_pos);
   for (int k = 0; k < 3; ++k) {
-    impl_->dof[static_cast<std::size_t>(k)] = r + 3 + k;      // v_B <- DART translation rates
-    impl_->dof[static_cast<std::size_t>(3 + k)] = r + k;      // w_B <- DART rotation rates
+    impl_->dof[static_cast<std::size_t>(k)] = r + 3 + k;  // v_B <- DART translation rates
+    impl_->dof[static_cast<std::size_t>(3 + k)] = r + k;  // w_B <- DART rotation rates
   }
   for (int j = 0; j < core::kNumJoints; ++j) {
     const std::string name(core::kJointNames[static_cast<std::size_t>(j)]);

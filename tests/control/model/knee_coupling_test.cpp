@@ -78,13 +78,14 @@ TEST(KneeCouplingTest, ReduceAndExpandRoundTrip) {
     const core::ReducedVector vr = RandomMatrix<core::kNvReduced, 1>(rng);
     EXPECT_EQ(ReduceVelocity(ExpandVelocity(vr)), vr);
     const core::VelocityVector v = ExpandVelocity(vr);
-    for (int leg = 0; leg < 2; ++leg) EXPECT_EQ(v(kFullKneeJp[static_cast<std::size_t>(leg)]),
-                                                v(6 + core::kKneeJd[static_cast<std::size_t>(leg)]));
+    for (int leg = 0; leg < 2; ++leg)
+      EXPECT_EQ(v(kFullKneeJp[static_cast<std::size_t>(leg)]), v(6 + core::kKneeJd[static_cast<std::size_t>(leg)]));
     const ReducedConfigVector qr = RandomMatrix<7 + core::kNumActuated, 1>(rng);
     const core::ConfigVector q = ExpandConfiguration(qr);
     EXPECT_EQ(ReduceConfiguration(q), qr);
     for (int leg = 0; leg < 2; ++leg)
-      EXPECT_EQ(q(7 + core::kKneeJp[static_cast<std::size_t>(leg)]), q(7 + core::kKneeJd[static_cast<std::size_t>(leg)]));
+      EXPECT_EQ(q(7 + core::kKneeJp[static_cast<std::size_t>(leg)]),
+                q(7 + core::kKneeJd[static_cast<std::size_t>(leg)]));
     // Torques: the passive jp gets none, and G^T recovers the reduced generalised force.
     const core::ReducedVector tau_r = RandomMatrix<core::kNvReduced, 1>(rng);
     const core::VelocityVector tau = ExpandTorque(tau_r);
@@ -129,8 +130,8 @@ TEST(KneeCouplingTest, ReducedMassMatrixMatchesKineticEnergyOfTheReducedSystem) 
       fd(a, a) = 2.0 * KineticEnergy(&m, s.q, ExpandVelocity(ea));
       for (int b = 0; b < a; ++b) {
         const core::ReducedVector eb = core::ReducedVector::Unit(b);
-        fd(a, b) = 0.5 * (KineticEnergy(&m, s.q, ExpandVelocity(ea + eb)) -
-                          KineticEnergy(&m, s.q, ExpandVelocity(ea - eb)));
+        fd(a, b) =
+            0.5 * (KineticEnergy(&m, s.q, ExpandVelocity(ea + eb)) - KineticEnergy(&m, s.q, ExpandVelocity(ea - eb)));
         fd(b, a) = fd(a, b);
       }
     }

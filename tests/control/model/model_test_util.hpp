@@ -2,13 +2,12 @@
 // Shared helpers of the model tests: the loaded DRACO3 description, seeded random states, error measures.
 #pragma once
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdlib>
 #include <random>
-
-#include <Eigen/Geometry>
 
 #include "control/core/robot_description.hpp"
 #include "control/model/configuration.hpp"
@@ -80,8 +79,8 @@ inline core::ConfigVector NominalStance(double base_height = 0.0) {
 
 /// Frames every check covers: feet soles, hands, torso, torso CoM, IMU, and one frame per limb segment.
 inline constexpr std::array<const char*, 11> kCheckedFrames = {
-    "l_foot_contact", "r_foot_contact", "l_hand_contact", "r_hand_contact", "torso_link", "torso_com_link",
-    "torso_imu",      "neck_pitch_link", "l_knee_fe_ld",  "r_knee_fe_lp",  "l_camera"};
+    "l_foot_contact", "r_foot_contact",  "l_hand_contact", "r_hand_contact", "torso_link", "torso_com_link",
+    "torso_imu",      "neck_pitch_link", "l_knee_fe_ld",   "r_knee_fe_lp",   "l_camera"};
 
 /// Sole corners in the foot frame [m] (../shared/robots/draco3/FACTS.md §4).
 inline std::array<core::Vec3, 4> SoleCorners() {
@@ -113,8 +112,7 @@ struct BodyRates {
   std::array<Vec3, core::kNumBodies> w;
 };
 
-inline BodyRates FiniteDifferenceBodyRates(RobotModel* m, const core::ConfigVector& q,
-                                           const core::VelocityVector& v) {
+inline BodyRates FiniteDifferenceBodyRates(RobotModel* m, const core::ConfigVector& q, const core::VelocityVector& v) {
   const auto& d = Draco3();
   std::array<core::Transform, core::kNumBodies> plus;
   std::array<core::Transform, core::kNumBodies> minus;

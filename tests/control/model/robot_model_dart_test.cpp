@@ -129,8 +129,7 @@ TEST_F(RobotModelDartTest, FrameJacobiansVelocitiesAndBiasesMatchDart) {
       const int f = model_->FrameIndex(name);
       ASSERT_GE(f, 0) << name;
       // The origin, the sole corners (for the feet) or a random point, all fixed in the frame.
-      std::array<Vec3, 5> points{Vec3::Zero(), Vec3(u(rng), u(rng), u(rng)), Vec3::Zero(), Vec3::Zero(),
-                                 Vec3::Zero()};
+      std::array<Vec3, 5> points{Vec3::Zero(), Vec3(u(rng), u(rng), u(rng)), Vec3::Zero(), Vec3::Zero(), Vec3::Zero()};
       if (std::string_view(name).find("foot") != std::string_view::npos) {
         const auto corners = SoleCorners();
         std::copy(corners.begin(), corners.end(), points.begin() + 1);

@@ -29,8 +29,7 @@ struct Outputs {
   double sum = 0.0;
 };
 
-void OneTick(RobotModel* m, const std::vector<State>& states, int i, const std::array<int, 4>& frames,
-             Outputs* o) {
+void OneTick(RobotModel* m, const std::vector<State>& states, int i, const std::array<int, 4>& frames, Outputs* o) {
   const State& s = states[static_cast<std::size_t>(i) % states.size()];
   if (m->Update(s.q, s.v) != core::Status::kOk) o->sum += 1e9;
   for (const int f : frames) {
