@@ -3,3 +3,11 @@
 # Each module adds one block: target_sources(strider-bench PRIVATE <module>_bench.cpp) + its link libraries.
 add_executable(strider-bench bench_main.cpp)
 target_link_libraries(strider-bench PRIVATE strider::warnings strider::test_support benchmark::benchmark)
+
+# control/model: BM_MassMatrix, BM_MassMatrixDart (DART reference, when built), BM_Rnea, BM_FrameJacobians.
+target_sources(strider-bench PRIVATE model_bench.cpp)
+target_link_libraries(strider-bench PRIVATE strider::model strider::config)
+if(TARGET strider::model_dart_reference)
+  target_link_libraries(strider-bench PRIVATE strider::model_dart_reference)
+  set_source_files_properties(model_bench.cpp PROPERTIES COMPILE_DEFINITIONS STRIDER_MODEL_BENCH_DART=1)
+endif()
