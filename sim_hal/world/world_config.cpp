@@ -22,6 +22,7 @@ void CheckRange(const std::string& field, double value, double lo, double hi, bo
   const bool ok = std::isfinite(value) && (lo_open ? value > lo : value >= lo) && value <= hi;
   if (!ok) {
     std::ostringstream range;
+    range.precision(17);
     range << (lo_open ? "(" : "[") << lo << ", " << hi << "] " << unit;
     Fail(field, value, range.str());
   }
