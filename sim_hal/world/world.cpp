@@ -626,6 +626,7 @@ core::Status World::SetState(const core::ConfigVector& q_in, const core::Velocit
   LinkStates s;
   ComputeLinkStates(w.desc, q, v, &s);
   w.PlaceBodies(s);
+  w.foot_force = {Vec3::Zero(), Vec3::Zero()};  // no physics step at this state yet
   w.AnchorKnees();
   w.WeldBase();
   w.MoveObstacles(time());

@@ -11,3 +11,9 @@ if(TARGET strider::model_dart_reference)
   target_link_libraries(strider-bench PRIVATE strider::model_dart_reference)
   set_source_files_properties(model_bench.cpp PROPERTIES COMPILE_DEFINITIONS STRIDER_MODEL_BENCH_DART=1)
 endif()
+
+# sim_hal/world: BM_SimStep (+ QuickStep and obstacle variants).
+if(STRIDER_WITH_ODE)
+  target_sources(strider-bench PRIVATE sim_bench.cpp)
+  target_link_libraries(strider-bench PRIVATE strider::sim_world strider::config)
+endif()
