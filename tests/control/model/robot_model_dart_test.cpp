@@ -17,7 +17,18 @@ constexpr double kTol = 1e-9;
 
 class RobotModelDartTest : public ::testing::Test {
  protected:
+  // Under ASan, Eigen switches to its own aligned allocator (no __SANITIZE_ADDRESS__ -> EIGEN_MALLOC_ALREADY_ALIGNED
+  // 0), while the uninstrumented libdart allocates Eigen objects with plain malloc: freeing the dynamic matrices
+  // DART returns by value would then corrupt the heap. The DART cross-check runs in the unsanitised builds.
+  void SetUp() override {
+#if defined(STRIDER_SANITIZED)
+    GTEST_SKIP() << "DART reference is not compatible with Eigen's sanitizer allocator";
+#endif
+  }
   static void SetUpTestSuite() {
+#if defined(STRIDER_SANITIZED)
+    return;
+#endif
     dart_ = std::make_unique<DartReference>(strider::test::ModelPath());
     model_ = std::make_unique<RobotModel>();
     ASSERT_EQ(model_->Init(Draco3()), core::Status::kOk) << model_->init_error();
