@@ -16,7 +16,11 @@ inline constexpr int kMaxPushes = 8;  ///< pushes in one schedule
 /// Which ODE stepper advances the world.
 enum class Stepper : std::uint8_t {
   kWorldStep = 0,  ///< dWorldStep (Dantzig LCP): bit-identical, feet do not creep (default)
-  kQuickStep = 1,  ///< dWorldQuickStep (PGS): 3-6x faster, feet creep 5-15 mm in 10 s (DESIGN.md §8)
+  /// dWorldQuickStep (projected Gauss-Seidel): ~3x faster, but the feet creep (DESIGN.md §8) and it does not
+  /// converge on stiff implicit driver rows: with leg kd ~ 100 N m s/rad (CFM = 1/kd) DRACO3 falls even at 200
+  /// iterations, while with leg kd <= 6 it stands (CoM creep ~5 mm in 25 s). Deterministic per world (its dRand
+  /// state is saved and restored around every step).
+  kQuickStep = 1,
 };
 
 /// Seeded IMU noise. Gyro/accelerometer biases are drawn once at construction, white noise every control step.

@@ -73,6 +73,19 @@ TEST(WorldTest, TotalMassAndComMatchTheDescription) {
       q[7 + j] = jd.lower + (jd.upper - jd.lower) * 0.5 * (1.0 + u(rng));
     }
     ASSERT_EQ(w.SetState(q, VelocityVector::Zero()), core::Status::kOk);
+    // At the state just set: the CoM of the description's bodies placed by forward kinematics of q (no ODE).
+    {
+      LinkStates s;
+      ConfigVector q_set = q;
+      for (int k = 0; k < 2; ++k)
+        q_set[7 + core::kKneeJp[static_cast<std::size_t>(k)]] = q[7 + core::kKneeJd[static_cast<std::size_t>(k)]];
+      ComputeLinkStates(Desc(), q_set, VelocityVector::Zero(), &s);
+      Vec3 mc = Vec3::Zero();
+      for (int b = 0; b < core::kNumBodies; ++b)
+        mc += Desc().bodies[static_cast<std::size_t>(b)].mass *
+              (s[static_cast<std::size_t>(b)].X_WL * Desc().bodies[static_cast<std::size_t>(b)].com);
+      EXPECT_LT((w.ground_truth().com_W - mc / Desc().total_mass()).norm(), 1e-12) << trial;
+    }
     for (int step = 0; step < (trial % 4) * 50; ++step) ASSERT_EQ(w.Step(), core::Status::kOk);  // also in motion
     // Independent CoM: description masses and CoM offsets placed by the ODE link poses.
     Vec3 mc = Vec3::Zero();
