@@ -299,7 +299,7 @@ double GjkDistance(const Primitive& a, const Primitive& b) noexcept {
     if (inside) return 0.0;
     const double vv_new = v_new.squaredNorm();
     if (vv_new <= 1e-24) return 0.0;  // touching (to 1e-12 m)
-    if (vv_new >= vv) break;           // no progress: numerical floor reached
+    if (vv_new >= vv) break;          // no progress: numerical floor reached
     v = v_new;
     vv = vv_new;
   }

@@ -12,9 +12,9 @@ namespace strider::sim {
 /// A convex primitive placed in the world.
 struct Primitive {
   core::ShapeType type = core::ShapeType::kSphere;
-  core::Transform X_WG;        ///< pose in the world; a cylinder's axis is the local z axis
-  double radius = 0.0;         ///< sphere / cylinder radius [m]
-  double half_length = 0.0;    ///< cylinder half length along local z [m]
+  core::Transform X_WG;                          ///< pose in the world; a cylinder's axis is the local z axis
+  double radius = 0.0;                           ///< sphere / cylinder radius [m]
+  double half_length = 0.0;                      ///< cylinder half length along local z [m]
   core::Vec3 half_extents = core::Vec3::Zero();  ///< box half extents along local x, y, z [m]
 
   static Primitive Sphere(const core::Vec3& p_WC, double r);

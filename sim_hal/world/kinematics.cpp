@@ -56,7 +56,8 @@ core::ConfigVector PlaceOnGround(const core::RobotDescription& desc, const core:
   core::ConfigVector q = core::ConfigVector::Zero();
   q[6] = 1.0;
   q.segment<core::kNumJoints>(7) = joints;
-  for (int k = 0; k < 2; ++k) q[7 + core::kKneeJp[static_cast<std::size_t>(k)]] = joints[core::kKneeJd[static_cast<std::size_t>(k)]];
+  for (int k = 0; k < 2; ++k)
+    q[7 + core::kKneeJp[static_cast<std::size_t>(k)]] = joints[core::kKneeJd[static_cast<std::size_t>(k)]];
   LinkStates s;
   ComputeLinkStates(desc, q, core::VelocityVector::Zero(), &s);
   const auto feet = FindFootBoxes(desc);

@@ -139,7 +139,7 @@ struct World::Impl {
   double dt = 0.0;  // physics step [s]
 
   // IMU.
-  Transform X_BI;          // IMU frame in the torso body frame
+  Transform X_BI;  // IMU frame in the torso body frame
   Vec3 prev_v_imu_W = Vec3::Zero();
   std::mt19937_64 rng;
   Vec3 gyro_bias = Vec3::Zero();
@@ -188,11 +188,9 @@ void World::Impl::Build() {
 
   // Bodies at the zero pose (base at the origin): ODE's body frame is the CoM with the link's axes.
   LinkStates zero;
-  ComputeLinkStates(desc, [] {
-    core::ConfigVector q = core::ConfigVector::Zero();
-    q[6] = 1.0;
-    return q;
-  }(), core::VelocityVector::Zero(), &zero);
+  core::ConfigVector q_zero = core::ConfigVector::Zero();
+  q_zero[6] = 1.0;  // identity quaternion (x y z w)
+  ComputeLinkStates(desc, q_zero, core::VelocityVector::Zero(), &zero);
   for (int i = 0; i < core::kNumBodies; ++i) {
     const auto& bd = desc.bodies[static_cast<std::size_t>(i)];
     dBodyID b = dBodyCreate(world);
@@ -261,9 +259,15 @@ void World::Impl::Build() {
     const auto& col = desc.collisions[static_cast<std::size_t>(c)];
     dGeomID g = nullptr;
     switch (col.type) {
-      case core::ShapeType::kSphere: g = dCreateSphere(robot_space, col.size.x()); break;
-      case core::ShapeType::kCylinder: g = dCreateCylinder(robot_space, col.size.x(), col.size.y()); break;
-      case core::ShapeType::kBox: g = dCreateBox(robot_space, col.size.x(), col.size.y(), col.size.z()); break;
+      case core::ShapeType::kSphere:
+        g = dCreateSphere(robot_space, col.size.x());
+        break;
+      case core::ShapeType::kCylinder:
+        g = dCreateCylinder(robot_space, col.size.x(), col.size.y());
+        break;
+      case core::ShapeType::kBox:
+        g = dCreateBox(robot_space, col.size.x(), col.size.y(), col.size.z());
+        break;
     }
     const auto& bd = desc.bodies[static_cast<std::size_t>(col.body)];
     dGeomSetBody(g, body[static_cast<std::size_t>(col.body)]);
@@ -285,8 +289,12 @@ void World::Impl::Build() {
     dBodySetKinematic(b);
     dGeomID g = nullptr;
     switch (o.shape) {
-      case core::ShapeType::kSphere: g = dCreateSphere(obstacle_space, o.size.x()); break;
-      case core::ShapeType::kCylinder: g = dCreateCylinder(obstacle_space, o.size.x(), o.size.y()); break;
+      case core::ShapeType::kSphere:
+        g = dCreateSphere(obstacle_space, o.size.x());
+        break;
+      case core::ShapeType::kCylinder:
+        g = dCreateCylinder(obstacle_space, o.size.x(), o.size.y());
+        break;
       case core::ShapeType::kBox:
         g = dCreateBox(obstacle_space, 2.0 * o.size.x(), 2.0 * o.size.y(), 2.0 * o.size.z());
         break;
@@ -522,9 +530,15 @@ void World::Impl::UpdateClearance() {
     X_WO.p = V3(dGeomGetPosition(obstacle_geom[static_cast<std::size_t>(k)]));
     Primitive obs;
     switch (o.shape) {
-      case core::ShapeType::kSphere: obs = Primitive::Sphere(X_WO.p, o.size.x()); break;
-      case core::ShapeType::kCylinder: obs = Primitive::Cylinder(X_WO, o.size.x(), o.size.y()); break;
-      case core::ShapeType::kBox: obs = Primitive::Box(X_WO, 2.0 * o.size); break;
+      case core::ShapeType::kSphere:
+        obs = Primitive::Sphere(X_WO.p, o.size.x());
+        break;
+      case core::ShapeType::kCylinder:
+        obs = Primitive::Cylinder(X_WO, o.size.x(), o.size.y());
+        break;
+      case core::ShapeType::kBox:
+        obs = Primitive::Box(X_WO, 2.0 * o.size);
+        break;
     }
     const double r_obs = obs.bounding_radius();
     for (int g = 0; g < desc.num_collisions; ++g) {
@@ -534,9 +548,15 @@ void World::Impl::UpdateClearance() {
       X_WG.p = V3(dGeomGetPosition(geom_id));
       Primitive rob;
       switch (col.type) {
-        case core::ShapeType::kSphere: rob = Primitive::Sphere(X_WG.p, col.size.x()); break;
-        case core::ShapeType::kCylinder: rob = Primitive::Cylinder(X_WG, col.size.x(), col.size.y()); break;
-        case core::ShapeType::kBox: rob = Primitive::Box(X_WG, col.size); break;
+        case core::ShapeType::kSphere:
+          rob = Primitive::Sphere(X_WG.p, col.size.x());
+          break;
+        case core::ShapeType::kCylinder:
+          rob = Primitive::Cylinder(X_WG, col.size.x(), col.size.y());
+          break;
+        case core::ShapeType::kBox:
+          rob = Primitive::Box(X_WG, col.size);
+          break;
       }
       const double lower = (X_WG.p - X_WO.p).norm() - r_obs - rob.bounding_radius();
       if (lower >= min_clearance) continue;
@@ -560,7 +580,8 @@ World::World(const core::RobotDescription& desc, const WorldConfig& config) : im
   w.X_BI = f.X_BF;
   const auto feet = FindFootBoxes(desc);
   if (feet[0] < 0 || feet[1] < 0)
-    throw core::ConfigError("robot description: a foot box (box collision on l_ankle_ie_link / r_ankle_ie_link) is missing");
+    throw core::ConfigError(
+        "robot description: a foot box (box collision on l_ankle_ie_link / r_ankle_ie_link) is missing");
   w.step_ns = std::llround(config.step_s * 1e9);
   w.dt = static_cast<double>(w.step_ns) * 1e-9 / config.substeps;
   w.rng.seed(config.seed);
@@ -640,14 +661,18 @@ core::Status World::SetCommand(const core::JointCommandSet& cmd) noexcept {
   w.error[0] = '\0';
   for (int a = 0; a < core::kNumActuated; ++a) {
     const auto& c = cmd.joint[static_cast<std::size_t>(a)];
-    const char* name = w.desc.joints[static_cast<std::size_t>(core::kActuatedJoint[static_cast<std::size_t>(a)])].name.chars.data();
+    const char* name =
+        w.desc.joints[static_cast<std::size_t>(core::kActuatedJoint[static_cast<std::size_t>(a)])].name.chars.data();
     const struct {
       const char* field;
       double value;
       bool non_negative;
       const char* unit;
-    } fields[] = {{"tau_ff", c.tau_ff, false, "N m"}, {"q_des", c.q_des, false, "rad"},
-                  {"qd_des", c.qd_des, false, "rad/s"}, {"kp", c.kp, true, "N m/rad"}, {"kd", c.kd, true, "N m s/rad"}};
+    } fields[] = {{"tau_ff", c.tau_ff, false, "N m"},
+                  {"q_des", c.q_des, false, "rad"},
+                  {"qd_des", c.qd_des, false, "rad/s"},
+                  {"kp", c.kp, true, "N m/rad"},
+                  {"kd", c.kd, true, "N m s/rad"}};
     for (const auto& f : fields) {
       if (!std::isfinite(f.value) || (f.non_negative && f.value < 0.0)) {
         w.SetError("SetCommand: joint[%d] (%s).%s = %g; allowed: %s [%s]", a, name, f.field, f.value,

@@ -28,11 +28,11 @@ struct GroundTruth {
   std::array<double, core::kNumFeet> knee_jd{};  ///< knee_fe_jd angle, left/right [rad]
   /// Sum of the contact forces the ground (and obstacles) exert on each foot box in the last physics step [N], world.
   std::array<core::Vec3, core::kNumFeet> foot_force_W{core::Vec3::Zero(), core::Vec3::Zero()};
-  core::Vec3 com_W = core::Vec3::Zero();             ///< centre of mass of the robot [m], world
-  core::Vec3 com_velocity_W = core::Vec3::Zero();    ///< [m/s], world
+  core::Vec3 com_W = core::Vec3::Zero();              ///< centre of mass of the robot [m], world
+  core::Vec3 com_velocity_W = core::Vec3::Zero();     ///< [m/s], world
   core::Vec3 linear_momentum_W = core::Vec3::Zero();  ///< sum of m_i v_i [N s], world
-  double base_height = 0.0;  ///< z of the torso_link origin (p_WB.z) [m]
-  double torso_tilt = 0.0;   ///< angle between the torso z axis and world z [rad], in [0, pi]
+  double base_height = 0.0;                           ///< z of the torso_link origin (p_WB.z) [m]
+  double torso_tilt = 0.0;                            ///< angle between the torso z axis and world z [rad], in [0, pi]
   int num_obstacles = 0;
   std::array<core::Vec3, core::kMaxObstacles> obstacle_p_W{};  ///< obstacle centres as ODE holds them [m], world
 };
@@ -87,10 +87,10 @@ class World {
   /// @rt safe (ODE's stepper allocates from its own arena)
   core::Status Step() noexcept;
 
-  double time() const noexcept;                 ///< world time [s]
-  std::int64_t time_ns() const noexcept;        ///< world time [ns] = step_count() * step_ns()
-  std::int64_t step_ns() const noexcept;        ///< control step [ns]
-  std::int64_t step_count() const noexcept;     ///< Step() calls so far
+  double time() const noexcept;              ///< world time [s]
+  std::int64_t time_ns() const noexcept;     ///< world time [ns] = step_count() * step_ns()
+  std::int64_t step_ns() const noexcept;     ///< control step [ns]
+  std::int64_t step_count() const noexcept;  ///< Step() calls so far
 
   /// Exact state, read from ODE now. @rt safe
   GroundTruth ground_truth() const noexcept;

@@ -37,8 +37,8 @@ struct ImuNoiseConfig {
 /// Partially covered physics steps get the force weighted by the covered fraction, so the impulse is exactly
 /// force_W * duration_s.
 struct PushSpec {
-  double t_start_s = 0.0;          ///< [s] world time, >= 0
-  double duration_s = 0.0;         ///< [s], > 0
+  double t_start_s = 0.0;                   ///< [s] world time, >= 0
+  double duration_s = 0.0;                  ///< [s], > 0
   core::Vec3 force_W = core::Vec3::Zero();  ///< [N], world frame, finite
 };
 
@@ -71,10 +71,10 @@ struct WorldConfig {
 
   // Contacts: dContactApprox1 friction pyramid (mu scales with the normal force), soft normal as a spring-damper
   // per contact point (ERP/CFM derived from these and the physics step).
-  double ground_mu = 0.5;             ///< Coulomb friction robot-ground and robot-obstacle, in [0, 10]
-  double contact_stiffness = 2e5;     ///< per contact point [N/m], in (0, 1e9]
-  double contact_damping = 2e3;       ///< per contact point [N s/m], in [0, 1e7]
-  int max_contacts_per_pair = 4;      ///< contact points per geom pair (4 = corners of a flat foot box), in [1, 8]
+  double ground_mu = 0.5;          ///< Coulomb friction robot-ground and robot-obstacle, in [0, 10]
+  double contact_stiffness = 2e5;  ///< per contact point [N/m], in (0, 1e9]
+  double contact_damping = 2e3;    ///< per contact point [N s/m], in [0, 1e7]
+  int max_contacts_per_pair = 4;   ///< contact points per geom pair (4 = corners of a flat foot box), in [1, 8]
 
   // Rolling-knee transmission (dJointCreateTransmission, parallel axes, ratio 1).
   double knee_erp = 0.2;   ///< phase error reduction per step, in (0, 1]

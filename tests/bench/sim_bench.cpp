@@ -31,8 +31,8 @@ void RunStanding(benchmark::State& state, const sim::WorldConfig& cfg,
     }
   }
   // Simulated seconds per wall second (> 1: faster than real time).
-  state.counters["real_time_factor"] = benchmark::Counter(
-      static_cast<double>(state.iterations()) * cfg.step_s, benchmark::Counter::kIsRate);
+  state.counters["real_time_factor"] =
+      benchmark::Counter(static_cast<double>(state.iterations()) * cfg.step_s, benchmark::Counter::kIsRate);
   state.counters["base_height_m"] = world.ground_truth().base_height;
 }
 

@@ -77,7 +77,7 @@ TEST(SimHalTest, JointBusWriteReadRoundTrip) {
     EXPECT_EQ(s.joint[static_cast<std::size_t>(a)].error_flags, 0);
   }
   EXPECT_NEAR(s.joint[24].tau, 0.1, 1e-12);
-  EXPECT_GT(s.joint[24].q, 0.1);  // the head turned under the feed-forward
+  EXPECT_GT(s.joint[24].q, 0.1);         // the head turned under the feed-forward
   EXPECT_NEAR(s.joint[3].q, 0.4, 1e-3);  // the knee reached its target (no load without gravity)
   EXPECT_NEAR(gt.knee_jp[0], gt.knee_jd[0], 1e-4);
 }

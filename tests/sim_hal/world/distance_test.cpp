@@ -42,7 +42,10 @@ double SegmentSegment(const Vec3& p0, const Vec3& p1, const Vec3& q0, const Vec3
   const double g = 0.5 * (std::sqrt(5.0) - 1.0);
   for (int i = 0; i < 200; ++i) {
     const double a = hi - g * (hi - lo), b = lo + g * (hi - lo);
-    if (f(a) < f(b)) hi = b; else lo = a;
+    if (f(a) < f(b))
+      hi = b;
+    else
+      lo = a;
   }
   return std::min({f(0.5 * (lo + hi)), f(0.0), f(1.0)});
 }
@@ -73,7 +76,8 @@ double BoxBoxReference(const Primitive& a, const Primitive& b) {
     int n = 0;
     for (int i = 0; i < 8; ++i)
       for (int bit = 1; bit < 8; bit <<= 1)
-        if (!(i & bit)) e[static_cast<std::size_t>(n++)] = {c[static_cast<std::size_t>(i)], c[static_cast<std::size_t>(i | bit)]};
+        if (!(i & bit))
+          e[static_cast<std::size_t>(n++)] = {c[static_cast<std::size_t>(i)], c[static_cast<std::size_t>(i | bit)]};
     return e;
   };
   for (const auto& ea : edges(ca))
@@ -93,8 +97,14 @@ bool Separated(const Primitive& a, const Primitive& b) {
   for (const auto& ax : axes) {
     if (ax.norm() < 1e-9) continue;
     double amin = INFINITY, amax = -INFINITY, bmin = INFINITY, bmax = -INFINITY;
-    for (const auto& c : ca) { amin = std::min(amin, ax.dot(c)); amax = std::max(amax, ax.dot(c)); }
-    for (const auto& c : cb) { bmin = std::min(bmin, ax.dot(c)); bmax = std::max(bmax, ax.dot(c)); }
+    for (const auto& c : ca) {
+      amin = std::min(amin, ax.dot(c));
+      amax = std::max(amax, ax.dot(c));
+    }
+    for (const auto& c : cb) {
+      bmin = std::min(bmin, ax.dot(c));
+      bmax = std::max(bmax, ax.dot(c));
+    }
     if (amax < bmin || bmax < amin) return true;
   }
   return false;
@@ -132,7 +142,7 @@ TEST(DistanceTest, AxisAlignedBoxesByHand) {
   Transform X;
   const auto a = Primitive::Box(X, Vec3(2, 2, 2));  // [-1, 1]^3
   X.p = Vec3(4, 5, 1);
-  const auto b = Primitive::Box(X, Vec3(2, 2, 2));  // [3, 5] x [4, 6] x [0, 2]
+  const auto b = Primitive::Box(X, Vec3(2, 2, 2));           // [3, 5] x [4, 6] x [0, 2]
   EXPECT_NEAR(Distance(a, b), std::hypot(2.0, 3.0), 1e-12);  // gaps 2, 3, 0
   X.p = Vec3(1.5, 0, 0);
   EXPECT_EQ(Distance(a, Primitive::Box(X, Vec3(2, 2, 2))), 0.0);
@@ -178,8 +188,8 @@ TEST(DistanceTest, CylinderPairsAgreeWithDenseSampling) {
   for (int i = 0; i < 20; ++i) {
     const auto cyl = Primitive::Cylinder(RandomPose(&rng, 0.1), u(rng), 2.0 * u(rng));
     const auto box = Primitive::Box(RandomPose(&rng, 1.2), 2.0 * Vec3(u(rng), u(rng), u(rng)));
-    const auto vcyl = Primitive::Cylinder(Transform{core::Mat3::Identity(), RandomPose(&rng, 1.2).p}, u(rng),
-                                          2.0 * u(rng));
+    const auto vcyl =
+        Primitive::Cylinder(Transform{core::Mat3::Identity(), RandomPose(&rng, 1.2).p}, u(rng), 2.0 * u(rng));
     const double d_box = Distance(cyl, box);
     const double s_box = SampledCylinder(cyl, [&](const Vec3& x) { return PointBox(x, box); });
     if (s_box > 0.0) {

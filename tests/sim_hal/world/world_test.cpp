@@ -42,7 +42,8 @@ ConfigVector Floating(double z, const core::JointVector& joints = core::JointVec
 double AxisInertia(int joint) {
   const auto& b = Desc().bodies[static_cast<std::size_t>(joint + 1)];
   const Vec3& a = Desc().joints[static_cast<std::size_t>(joint)].axis;
-  const core::Mat3 I_o = b.inertia + b.mass * (b.com.squaredNorm() * core::Mat3::Identity() - b.com * b.com.transpose());
+  const core::Mat3 I_o =
+      b.inertia + b.mass * (b.com.squaredNorm() * core::Mat3::Identity() - b.com * b.com.transpose());
   return a.dot(I_o * a);
 }
 
@@ -90,7 +91,8 @@ TEST(WorldTest, TotalMassAndComMatchTheDescription) {
     // Independent CoM: description masses and CoM offsets placed by the ODE link poses.
     Vec3 mc = Vec3::Zero();
     for (int b = 0; b < core::kNumBodies; ++b)
-      mc += Desc().bodies[static_cast<std::size_t>(b)].mass * (w.body_pose(b) * Desc().bodies[static_cast<std::size_t>(b)].com);
+      mc += Desc().bodies[static_cast<std::size_t>(b)].mass *
+            (w.body_pose(b) * Desc().bodies[static_cast<std::size_t>(b)].com);
     const GroundTruth gt = w.ground_truth();
     EXPECT_LT((gt.com_W - mc / Desc().total_mass()).norm(), 1e-12) << trial;
   }
@@ -155,8 +157,9 @@ TEST(WorldTest, DroppedRobotComesToRestOnTheGroundAtTheContactSpringDepth) {
     const core::Transform X_WG = w.body_pose(box.body) * box.X_BG;
     double z_mean = 0.0;
     for (int c = 0; c < 4; ++c)
-      z_mean += (X_WG * Vec3((c & 1 ? 0.5 : -0.5) * box.size.x(), (c & 2 ? 0.5 : -0.5) * box.size.y(),
-                             -0.5 * box.size.z())).z();
+      z_mean +=
+          (X_WG * Vec3((c & 1 ? 0.5 : -0.5) * box.size.x(), (c & 2 ? 0.5 : -0.5) * box.size.y(), -0.5 * box.size.z()))
+              .z();
     z_mean /= 4.0;
     const double depth = gt.foot_force_W[static_cast<std::size_t>(f)].z() / (4.0 * cfg.contact_stiffness);
     EXPECT_GT(depth, 1e-4);
@@ -213,11 +216,11 @@ TEST(WorldTest, TorqueSaturatesAtTheEffortLimitOnTheSum) {
     double expect;
   };
   const Case cases[] = {
-      {{0.0, 1.0, 0.0, 1000.0, 2.0}, effort},     // stiffness alone far over the limit (implicit path)
-      {{-100.0, 0.0, 0.0, 0.0, 2.0}, -effort},    // feed-forward alone (implicit path)
-      {{50.0, 0.0, 0.0, 0.0, 0.0}, effort},       // explicit path (kd = 0)
-      {{6.0, 0.6, 0.0, 10.0, 1.0}, effort},       // 6 + 6: each term under the limit, the sum over it
-      {{3.0, 0.2, 0.0, 10.0, 1.0}, 5.0},          // unsaturated: 3 + 10 * 0.2
+      {{0.0, 1.0, 0.0, 1000.0, 2.0}, effort},   // stiffness alone far over the limit (implicit path)
+      {{-100.0, 0.0, 0.0, 0.0, 2.0}, -effort},  // feed-forward alone (implicit path)
+      {{50.0, 0.0, 0.0, 0.0, 0.0}, effort},     // explicit path (kd = 0)
+      {{6.0, 0.6, 0.0, 10.0, 1.0}, effort},     // 6 + 6: each term under the limit, the sum over it
+      {{3.0, 0.2, 0.0, 10.0, 1.0}, 5.0},        // unsaturated: 3 + 10 * 0.2
   };
   for (const auto& k : cases) {
     HangingRig rig(0.0);
@@ -366,7 +369,8 @@ TEST(WorldTest, ImuReadsZeroInFreeFallAndTheBodyRateWhenSpinning) {
   VelocityVector v = VelocityVector::Zero();
   v.segment<3>(3) = Vec3(0.3, -0.5, 1.0);
   ASSERT_EQ(s.SetState(Floating(3.0), v), core::Status::kOk);
-  ASSERT_EQ(s.SetCommand(standing::StandCommand(Desc(), Floating(3.0), standing::StandGains(), 0.0, true)), core::Status::kOk);
+  ASSERT_EQ(s.SetCommand(standing::StandCommand(Desc(), Floating(3.0), standing::StandGains(), 0.0, true)),
+            core::Status::kOk);
   const core::Mat3 R_BI = Desc().frames[static_cast<std::size_t>(Desc().FindFrame("torso_imu"))].X_BF.R;
   for (int i = 0; i < 50; ++i) {
     ASSERT_EQ(s.Step(), core::Status::kOk);
