@@ -80,52 +80,97 @@ FootReference EvalFootReference(const ContactPlan& plan, int foot, double t) noe
   return ref;
 }
 
-Status BuildSchedule(const ContactPlan& plan, double t0, const MpcConfig& config,
+int ActiveContact(const ContactPlan& plan, int foot, double t) noexcept {
+  for (int c = 0; c < plan.count; ++c) {
+    const Contact& ct = plan.contact[static_cast<std::size_t>(c)];
+    if (ct.foot == foot && ct.t_touchdown <= t && t < ct.t_liftoff) return c;
+  }
+  return -1;
+}
+
+Status BuildSchedule(const ContactPlan& plan, const SrbdState& state, const MpcConfig& config,
                      SrbdProblem::Params* params) noexcept {
-  constexpr int kN = SrbdProblem::kN;
+  using P = SrbdProblem;
+  constexpr int kN = P::kN;
+  const double t0 = state.t;
   const double dt = config.dt;
   const double mu = config.mu;
-  SrbdProblem::Rays rays_S;
+  P::Rays rays_S;
   rays_S << mu, mu, -mu, -mu,  //
       mu, -mu, mu, -mu,        //
       1, 1, 1, 1;
+  for (auto& sl : params->slot) sl = P::SlotParams{};
+  std::array<int, core::kNumFeet> used{};
   bool any_stance = false;
-  for (int k = 0; k <= kN; ++k) {
+  for (int k = 0; k < kN; ++k) {
     const double tm = t0 + (k + 0.5) * dt;
+    P::IntervalParams& ip = params->interval[static_cast<std::size_t>(k)];
+    double s = 0.0, c = 0.0;
     for (int i = 0; i < core::kNumFeet; ++i) {
       const auto ui = static_cast<std::size_t>(i);
       const FootReference ref = EvalFootReference(plan, i, tm);
-      params->stance_at[static_cast<std::size_t>(k)][ui] = ref.stance;
-      if (k == kN) continue;
-      SrbdProblem::IntervalParams& ip = params->interval[static_cast<std::size_t>(k)];
       ip.stance[ui] = ref.stance;
-      any_stance = any_stance || ref.stance;
+      ip.slot[ui] = -1;
+      s += std::sin(ref.yaw);
+      c += std::cos(ref.yaw);
       const Eigen::Matrix3d Rz = Eigen::AngleAxisd(ref.yaw, Vec3::UnitZ()).toRotationMatrix();
       ip.ray_W[ui] = Rz * rays_S;
       for (int j = 0; j < core::kMpcPointsPerFoot; ++j) {
         const auto uj = static_cast<std::size_t>(j);
         ip.offset_W[ui][uj] = Rz * config.point_offset_S[ui][uj];
       }
+      if (!ref.stance) continue;
+      any_stance = true;
+      const int contact = ActiveContact(plan, i, tm);
+      // Slot of this contact: the foot's last slot if it is the same contact, else a new one.
+      const int base = i * P::kSlotsPerFoot;
+      if (used[ui] > 0 && params->slot[static_cast<std::size_t>(base + used[ui] - 1)].contact == contact) {
+        ip.slot[ui] = base + used[ui] - 1;
+        continue;
+      }
+      if (used[ui] == P::kSlotsPerFoot) return Status::kCapacityExceeded;
+      const int sl = base + used[ui]++;
+      P::SlotParams& sp = params->slot[static_cast<std::size_t>(sl)];
+      const Contact& ct = plan.contact[static_cast<std::size_t>(contact)];
+      sp.used = true;
+      sp.contact = contact;
+      sp.foot = i;
+      sp.ref = ct.p_WS;
+      sp.value = ct.p_WS;
+      int nodes = 0;
+      for (int n = 1; n <= kN; ++n) {
+        const double tn = t0 + n * dt;
+        nodes += (ct.t_touchdown <= tn && tn < ct.t_liftoff) ? 1 : 0;
+      }
+      sp.nodes = std::max(1, nodes);
+      if (ct.t_touchdown <= t0) {
+        sp.fixed = true;
+        sp.value = state.p_foot[ui];
+      } else if (ct.t_touchdown < t0 + 0.5 * dt) {
+        sp.fixed = true;
+        sp.value = state.p_foot[ui] + (ct.t_touchdown - t0) * state.pd_foot[ui];
+        sp.value.z() = ct.p_WS.z();
+      }
+      ip.slot[ui] = sl;
     }
+    const double yaw = std::atan2(s, c);
+    const Eigen::Matrix3d Rh = Eigen::AngleAxisd(yaw, Vec3::UnitZ()).toRotationMatrix();
+    ip.inertia_W = Rh * config.inertia_B * Rh.transpose();
+    ip.inertia_W_inv = ip.inertia_W.inverse();
   }
   if (!any_stance) return Status::kInfeasible;
 
   for (int k = 0; k <= kN; ++k) {
-    const auto uk = static_cast<std::size_t>(k);
-    SrbdProblem::NodeParams& np = params->node[uk];
+    P::NodeParams& np = params->node[static_cast<std::size_t>(k)];
     const double t = t0 + k * dt;
     double ground = 0.0, s = 0.0, c = 0.0;
     Eigen::Vector2d mid = Eigen::Vector2d::Zero();
     for (int i = 0; i < core::kNumFeet; ++i) {
-      const auto ui = static_cast<std::size_t>(i);
       const FootReference ref = EvalFootReference(plan, i, t);
-      np.p_ref[ui] = ref.p;
       ground += ref.ground_z / core::kNumFeet;
       mid += ref.p.head<2>() / core::kNumFeet;
       s += std::sin(ref.yaw);
       c += std::cos(ref.yaw);
-      const bool before = k > 0 && params->stance_at[uk - 1][ui];
-      np.foot_fixed[ui] = k > 0 && (before || params->stance_at[uk][ui]);
     }
     np.com_z_ref = ground + config.com_height;
     np.com_xy_ref = mid;

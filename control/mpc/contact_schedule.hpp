@@ -6,6 +6,7 @@
 #include "control/core/messages/contact_plan.hpp"
 #include "control/core/status.hpp"
 #include "control/mpc/mpc_config.hpp"
+#include "control/mpc/mpc_input.hpp"
 #include "control/mpc/srbd_problem.hpp"
 
 namespace strider::mpc {
@@ -28,11 +29,21 @@ struct FootReference {
 /// last one: the last one (both as swing). @pre ValidateContactPlan(plan) == kOk. @rt safe
 FootReference EvalFootReference(const core::ContactPlan& plan, int foot, double t) noexcept;
 
-/// Fills the schedule-dependent parts of `params` (everything but x0) for the horizon starting at t0:
-/// interval k is a stance interval of foot i when its mid-time t0 + (k + 1/2) dt lies in a contact of foot i; the
-/// sole velocity is fixed to zero at nodes adjacent to a stance interval. Returns kInfeasible when no foot is in stance
-/// anywhere in the horizon (a robot on the ground cannot follow it). @pre plan valid. @rt safe
-core::Status BuildSchedule(const core::ContactPlan& plan, double t0, const MpcConfig& config,
+/// Index of the contact of `foot` whose [t_touchdown, t_liftoff) contains t, or -1. @rt safe
+int ActiveContact(const core::ContactPlan& plan, int foot, double t) noexcept;
+
+/// Fills the schedule-dependent parts of `params` (everything but x0) for the horizon starting at state.t = t0:
+/// - interval k is a stance interval of foot i when its mid-time t0 + (k + 1/2) dt lies in a contact of foot i
+///   (the gait schedule of Fig. 4, shifted with time); that contact gets a foothold slot (at most kSlotsPerFoot per
+///   foot, else kCapacityExceeded);
+/// - a slot is fixed when its contact has touched down by t0 + dt/2: at the measured sole position (on the ground
+///   already) or where the sole's measured velocity takes it at touchdown (about to land), z on the contact's height;
+/// - references: contact p_WS per slot (weighted by its stance nodes, eq. 15), CoM height (eq. 14) above the mean
+///   ground height of the feet references, mid-feet x-y, upright quaternion with the feet's mean heading, which
+///   also orients the constant inertia of eq. 8 in W.
+/// Returns kInfeasible when no foot is in stance anywhere in the horizon (a robot on the ground cannot follow that).
+/// @pre plan valid. @rt safe
+core::Status BuildSchedule(const core::ContactPlan& plan, const SrbdState& state, const MpcConfig& config,
                            SrbdProblem::Params* params) noexcept;
 
 }  // namespace strider::mpc

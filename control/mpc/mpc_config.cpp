@@ -60,11 +60,16 @@ void ValidateConfig(const MpcConfig& c) {
   Require(std::isfinite(s.time_budget_s), "solver.time_budget_s", "finite (<= 0 disables)");
   Require(std::isfinite(s.max_cpu_time_s), "solver.max_cpu_time_s", "finite (<= 0 disables)");
   Require(std::isfinite(s.late_after_s), "solver.late_after_s", "finite (<= 0 disables)");
+  Require(std::isfinite(s.time_budget_cold_s), "solver.time_budget_cold_s", "finite (<= 0 disables)");
+  Require(std::isfinite(s.max_cpu_time_cold_s), "solver.max_cpu_time_cold_s", "finite (<= 0 disables)");
   Require(s.cold_start_after_failures >= 1, "solver.cold_start_after_failures", ">= 1");
   Require(NonNeg(s.max_warm_shift_s), "solver.max_warm_shift_s", ">= 0");
   Require(!s.linear_solver.empty(), "solver.linear_solver", "an Ipopt linear solver name");
   Require(s.mumps_pivot_order >= 0 && s.mumps_pivot_order <= 7 && s.mumps_pivot_order != 1,
           "solver.mumps_pivot_order", "0, 2..7");
+  Require(s.mumps_permuting_scaling >= 0 && s.mumps_permuting_scaling <= 7, "solver.mumps_permuting_scaling",
+          "in [0, 7]");
+  Require(s.mumps_scaling >= -2 && s.mumps_scaling <= 77, "solver.mumps_scaling", "in [-2, 77]");
   Require(s.mumps_pivtol >= 0.0 && s.mumps_pivtol <= 1.0, "solver.mumps_pivtol", "in [0, 1]");
   Require(s.mumps_mem_percent >= 0, "solver.mumps_mem_percent", ">= 0");
   Require(s.print_level >= 0 && s.print_level <= 12, "solver.print_level", "in [0, 12]");

@@ -44,14 +44,21 @@ struct MpcSolverOptions {
   double time_budget_s = 0.05;
   /// Ipopt `max_cpu_time` [s]: process CPU time (all threads), checked once per iteration. <= 0 disables.
   double max_cpu_time_s = 0.06;
-  /// A solve whose wall time exceeds this is "late" and treated as failed [s]. <= 0 disables.
+  /// A warm solve whose wall time exceeds this is "late" and treated as failed [s]. <= 0 disables.
   double late_after_s = 0.075;
+  /// Budgets of a cold solve (start-up, or after K failures): it needs several times the warm iterations, and a
+  /// late cold plan is still the best one available (it is time-stamped; the RT loop evaluates it at its own time).
+  double time_budget_cold_s = 0.4;   ///< [s], <= 0 disables
+  double max_cpu_time_cold_s = 0.5;  ///< [s], <= 0 disables
   int cold_start_after_failures = 3;  ///< K: consecutive failures after which the next solve starts cold
   double max_warm_shift_s = 0.6;    ///< an older previous solution is not used as warm start [s]
   std::string linear_solver = "mumps";
-  int mumps_pivot_order = 7;        ///< MUMPS ICNTL(7): 0 AMD, 2 AMF, 3 SCOTCH, 4 PORD, 5 METIS, 6 QAMD, 7 auto
+  // MUMPS (see FORMULATION.md for the measurements behind these defaults).
+  int mumps_pivot_order = 0;        ///< ICNTL(7): 0 AMD, 2 AMF, 3 SCOTCH, 4 PORD, 5 METIS, 6 QAMD, 7 auto
+  int mumps_permuting_scaling = 0;  ///< ICNTL(6): 0 none (Ipopt's default 7 costs ~8 ms of analysis per solve here)
+  int mumps_scaling = 0;            ///< ICNTL(8): 0 none (Ipopt's default 77 = automatic)
   double mumps_pivtol = 1e-6;       ///< Ipopt `mumps_pivtol`
-  int mumps_mem_percent = 1000;     ///< Ipopt `mumps_mem_percent`
+  int mumps_mem_percent = 100;      ///< Ipopt `mumps_mem_percent` (its default 1000 over-allocates every factorisation)
   int print_level = 0;              ///< Ipopt `print_level`
   bool print_timing_statistics = false;  ///< Ipopt `print_timing_statistics`
   /// Further Ipopt options, applied last (tests: derivative_test, output_file, ...). Init-time data.

@@ -6,6 +6,7 @@
 
 #include "control/core/messages/contact_plan.hpp"
 #include "control/core/robot_dims.hpp"
+#include "control/core/status.hpp"
 
 namespace strider::mpc {
 
@@ -25,5 +26,9 @@ struct MpcInput {
   SrbdState state;
   core::ContactPlan plan;
 };
+
+/// Checks a measured state: finite numbers and | |quat_WB| - 1 | <= 0.1 (so a zero-norm quaternion is rejected).
+/// Returns kInvalidInput otherwise. @rt safe
+core::Status ValidateState(const SrbdState& state) noexcept;
 
 }  // namespace strider::mpc

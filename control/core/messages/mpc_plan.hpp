@@ -21,6 +21,7 @@ struct MpcNode {
   /// Contact forces at the MPC's line-contact points, world frame [N], held over the interval that starts here.
   std::array<std::array<Vec3, kMpcPointsPerFoot>, kNumFeet> force{};
   std::array<bool, kNumFeet> stance{};                    ///< foot in contact over the interval that starts here
+  Vec3 rdd = Vec3::Zero();                                ///< CoM acceleration over the interval that starts here [m/s^2]
 };
 
 struct MpcPlan {
@@ -31,6 +32,10 @@ struct MpcPlan {
   int iterations = 0;
   double solve_ms = 0.0;        ///< wall-clock solve time (not deterministic)
   std::uint32_t contact_plan_seq = 0;  ///< ContactPlan::seq the solve used
+  /// t0 of the solve whose solution this plan carries: == t0 for a fresh plan; older when a failed or late solve
+  /// re-published the previous plan shifted to the new t0 [s].
+  double t_solution = 0.0;
+  std::uint32_t consecutive_failures = 0;  ///< failed solves since that solution (0 = fresh plan)
   std::array<MpcNode, kMpcNodes> node{};
 };
 

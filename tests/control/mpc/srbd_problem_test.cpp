@@ -37,8 +37,14 @@ Point MakePoint(P* prob, unsigned seed, double t0) {
   cfg.weights.orientation = 3.0;
   cfg.weights.com_xy = 2.0;
   prob->Init(cfg);
-  const core::ContactPlan plan = test::MakeWalkPlan(6);
-  EXPECT_EQ(BuildSchedule(plan, t0, cfg, &prob->params()), core::Status::kOk);
+  core::ContactPlan plan = test::MakeWalkPlan(6);
+  for (int c = 2; c < plan.count; ++c) plan.contact[static_cast<std::size_t>(c)].yaw = 0.3 * u(rng);  // turning
+  SrbdState st = test::StandingState(plan, cfg, t0);
+  EXPECT_EQ(BuildSchedule(plan, st, cfg, &prob->params()), core::Status::kOk);
+  prob->Prepare();
+  int slots = 0;
+  for (const auto& sl : prob->params().slot) slots += sl.used ? 1 : 0;
+  EXPECT_GE(slots, 3);  // the horizon spans stance on several contacts
   Point pt;
   for (int k = 0; k <= P::kN; ++k) {
     double* xk = pt.x.data() + P::X(k);
@@ -48,15 +54,14 @@ Point MakePoint(P* prob, unsigned seed, double t0) {
     Eigen::Vector4d q(0.1 * u(rng), 0.1 * u(rng), 0.3 * u(rng), 1.0);
     q.normalize();
     for (int c = 0; c < 4; ++c) xk[P::kQ + c] = q[c];
-    for (int o = 0; o < 6; ++o) xk[P::kP + o] = 0.2 * u(rng);
     for (int o = 0; o < 3; ++o) xk[P::kV + o] = 0.5 * u(rng);
     for (int o = 0; o < 3; ++o) xk[P::kW + o] = 1.5 * u(rng);
-    for (int o = 0; o < 6; ++o) xk[P::kPd + o] = 0.5 * u(rng);
     if (k == P::kN) break;
     double* uk = pt.x.data() + P::U(k);
-    for (int o = 0; o < 6; ++o) uk[P::kA + o] = 3.0 * u(rng);
-    for (int l = 0; l < 2 * P::kLamPerFoot; ++l) uk[P::kLam + l] = 40.0 + 30.0 * u(rng);
+    for (int l = 0; l < P::kNu; ++l) uk[l] = 40.0 + 30.0 * u(rng);
   }
+  for (int s = 0; s < P::kSlots; ++s)
+    for (int a = 0; a < 3; ++a) pt.x[static_cast<std::size_t>(P::F(s) + a)] = 0.3 * u(rng);
   for (int r = 0; r < kM; ++r) pt.mult[static_cast<std::size_t>(r)] = u(rng);
   return pt;
 }
@@ -176,7 +181,7 @@ INSTANTIATE_TEST_SUITE_P(Horizons, SrbdProblemTest, ::testing::Values(0.3, 1.13)
 
 TEST(SrbdProblemStructureTest, LowerTriangleNoDuplicatesAndSizes) {
   P prob;
-  prob.Init(test::DeterministicConfig());
+  MakePoint(&prob, 4, 1.13);
   std::vector<int> rows(static_cast<std::size_t>(prob.nnz_hess())), cols(rows.size());
   prob.HessianStructure(rows.data(), cols.data());
   std::set<std::pair<int, int>> seen;
@@ -193,8 +198,8 @@ TEST(SrbdProblemStructureTest, LowerTriangleNoDuplicatesAndSizes) {
     EXPECT_LT(jc[e], kN);
     EXPECT_TRUE(js.insert({jr[e], jc[e]}).second);
   }
-  EXPECT_EQ(kN, 965);
-  EXPECT_EQ(kM, 500);
+  EXPECT_EQ(kN, 13 * 21 + 16 * 20 + 24);
+  EXPECT_EQ(kM, 13 * 20);
   RecordProperty("nnz_jac", prob.nnz_jac());
   RecordProperty("nnz_hess", prob.nnz_hess());
 }
