@@ -6,14 +6,32 @@ if(STRIDER_CONTROL_ONLY)
   return()
 endif()
 
-# Config loading (URDF, YAML): init-time only.
+# Config loading (URDF, YAML, data directory): init-time only.
 strider_add_library(NAME config
-  SRCS config/urdf_loader.cpp config/yaml_fields.cpp
+  SRCS config/urdf_loader.cpp config/yaml_fields.cpp config/data_dir.cpp
   DEPS strider::core yaml-cpp
   PRIVATE_DEPS PkgConfig::URDFDOM)
+target_compile_definitions(strider_config PRIVATE STRIDER_SOURCE_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 
 # Scenario files and their validation.
-strider_add_library(NAME scenario
-  SRCS scenario.cpp
-  DEPS strider::config)
-target_compile_definitions(strider_scenario PRIVATE STRIDER_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+strider_add_library(NAME scenario SRCS scenario.cpp DEPS strider::config)
+
+# Build identity for --version.
+execute_process(COMMAND git -C ${PROJECT_SOURCE_DIR} rev-parse --short=12 HEAD
+                OUTPUT_VARIABLE STRIDER_GIT_COMMIT OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+if(NOT STRIDER_GIT_COMMIT)
+  set(STRIDER_GIT_COMMIT "unknown")
+endif()
+
+# The controller runtime shared by strider-sim and strider-fw: pipeline, parameters, RT loop, logging, CLI.
+strider_add_library(NAME runtime
+  SRCS controller.cpp params.cpp rt_loop.cpp log_sink.cpp mpc_client.cpp cli.cpp version.cpp rt_setup.cpp
+  DEPS strider::config strider::scenario strider::hal strider::model strider::estimation strider::footstep
+       strider::mpc strider::wbc strider::safety strider::alloc_counter)
+target_compile_definitions(strider_runtime PRIVATE
+  STRIDER_VERSION="${PROJECT_VERSION}" STRIDER_GIT_COMMIT="${STRIDER_GIT_COMMIT}"
+  STRIDER_BUILD_TYPE="${CMAKE_BUILD_TYPE}" STRIDER_COMPILER="${CMAKE_CXX_COMPILER_ID} ${CMAKE_CXX_COMPILER_VERSION}")
+
+if(STRIDER_WITH_ODE)
+  strider_add_executable(NAME strider-sim SRCS sim_main.cpp DEPS strider::runtime strider::sim_hal)
+endif()

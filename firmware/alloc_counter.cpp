@@ -24,6 +24,12 @@ std::uint64_t AllocCounter::End() noexcept {
   return t_count;
 }
 std::uint64_t AllocCounter::Count() noexcept { return t_count; }
+bool AllocCounter::Suspend() noexcept {
+  const bool was = t_counting;
+  t_counting = false;
+  return was;
+}
+void AllocCounter::Restore(bool counting) noexcept { t_counting = counting; }
 bool AllocCounter::MallocInterposed() noexcept {
 #if defined(STRIDER_SANITIZED)
   return false;

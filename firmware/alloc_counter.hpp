@@ -19,6 +19,23 @@ class AllocCounter {
   static std::uint64_t Count() noexcept;
   /// False when built with a sanitizer, whose own allocator replaces malloc (operator new is still counted).
   static bool MallocInterposed() noexcept;
+  /// Stops counting for the calling thread without resetting; returns whether it was counting. @rt safe
+  static bool Suspend() noexcept;
+  /// Restores the state returned by Suspend(). @rt safe
+  static void Restore(bool counting) noexcept;
+};
+
+/// RAII: allocations inside this scope are not counted (work that stands in for another thread, e.g. the lockstep
+/// MPC solve or the simulated physics).
+class ScopedAllocPause {
+ public:
+  ScopedAllocPause() noexcept : was_(AllocCounter::Suspend()) {}
+  ~ScopedAllocPause() { AllocCounter::Restore(was_); }
+  ScopedAllocPause(const ScopedAllocPause&) = delete;
+  ScopedAllocPause& operator=(const ScopedAllocPause&) = delete;
+
+ private:
+  bool was_;
 };
 
 /// RAII: counts the allocations of the current thread during its lifetime.

@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "control/core/status.hpp"
+#include "firmware/config/data_dir.hpp"
 #include "firmware/config/yaml_fields.hpp"
 
 namespace strider::firmware {
@@ -71,7 +72,7 @@ Scenario Read(YamlMap& top) {
 
 }  // namespace
 
-std::string BuiltinScenarioDir() { return std::string(STRIDER_DATA_DIR) + "/scenarios"; }
+std::string BuiltinScenarioDir() { return config::DataDir() + "/scenarios"; }
 
 Scenario ParseScenario(const std::string& yaml, const std::string& origin) {
   YamlMap top = YamlMap::LoadString(yaml, origin);

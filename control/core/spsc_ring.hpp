@@ -14,7 +14,9 @@ namespace strider::core {
 template <typename T, std::size_t Capacity>
 class SpscRing {
   static_assert(Capacity >= 2 && (Capacity & (Capacity - 1)) == 0, "Capacity must be a power of two");
-  static_assert(std::is_nothrow_copy_assignable_v<T>, "T must be nothrow copy-assignable");
+  // T must copy without allocating or throwing (fixed-size POD-like types; Eigen fixed-size members are fine even
+  // though their assignment is not declared noexcept).
+  static_assert(std::is_copy_assignable_v<T>, "T must be copy-assignable");
 
  public:
   /// Producer: copies `item` in; when full, drops it and counts the drop. Returns false on drop. @rt safe

@@ -13,7 +13,9 @@ namespace strider::core {
 /// index carries a "fresh" bit set by the writer and cleared by the reader.
 template <typename T>
 class TripleBuffer {
-  static_assert(std::is_nothrow_copy_assignable_v<T>, "T must be nothrow copy-assignable");
+  // T must copy without allocating or throwing (fixed-size POD-like types; Eigen fixed-size members are fine even
+  // though their assignment is not declared noexcept).
+  static_assert(std::is_copy_assignable_v<T>, "T must be copy-assignable");
 
  public:
   TripleBuffer() = default;

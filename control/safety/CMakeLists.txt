@@ -1,2 +1,3 @@
 # SPDX-License-Identifier: MIT
-# control/safety: filled in by its issue.
+# Safety supervisor: limits, watchdog logic, fault latching (std + Eigen).
+strider_add_library(NAME safety SRCS safety_supervisor.cpp DEPS strider::core)

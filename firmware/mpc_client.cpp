@@ -1,0 +1,38 @@
+// SPDX-License-Identifier: MIT
+#include "firmware/mpc_client.hpp"
+
+#include <exception>
+
+#include "firmware/alloc_counter.hpp"
+
+namespace strider::firmware {
+
+void LockstepMpcClient::Submit(const mpc::MpcInput& input) noexcept {
+  // The solver throws only on programming errors (config validated at init); keep the previous plan if it does.
+  // The solve stands in for the MPC worker thread: its (Ipopt) allocations are not the RT loop's.
+  const ScopedAllocPause pause;
+  core::Status st = core::Status::kSolverFailure;
+  try {
+    st = solver_.Solve(input, &pending_);
+  } catch (const std::exception&) {
+    st = core::Status::kSolverFailure;
+  }
+  ++solves_;
+  last_ms_ = pending_.solve_ms;
+  last_iterations_ = pending_.iterations;
+  if (st != core::Status::kOk && st != core::Status::kIterationLimit) ++failures_;
+  if (pending_.solve_ms > deadline_s_ * 1e3) ++misses_;
+  if (pending_.seq == 0) return;  // rejected input: nothing to publish
+  has_pending_ = true;
+  pending_visible_at_ = input.state.t + latency_s_;
+}
+
+const core::MpcPlan& LockstepMpcClient::Latest(double t) noexcept {
+  if (has_pending_ && t + 1e-9 >= pending_visible_at_) {
+    current_ = pending_;
+    has_pending_ = false;
+  }
+  return current_;
+}
+
+}  // namespace strider::firmware

@@ -1,0 +1,58 @@
+// SPDX-License-Identifier: MIT
+// How the RT loop reaches the MPC: submit a state snapshot at node instants, read the newest plan every tick.
+// Lockstep: solved synchronously at the snapshot, visible after a modelled latency (deterministic). Threaded: the
+// MpcWorker thread solves while the loop runs (real time).
+#pragma once
+
+#include <cstdint>
+
+#include "control/core/messages/mpc_plan.hpp"
+#include "control/mpc/mpc_input.hpp"
+#include "control/mpc/mpc_solver.hpp"
+
+namespace strider::firmware {
+
+class MpcClient {
+ public:
+  virtual ~MpcClient() = default;
+  /// Hands a snapshot to the MPC. Never blocks the RT loop. @rt safe
+  virtual void Submit(const mpc::MpcInput& input) noexcept = 0;
+  /// Newest plan usable at time t (seq 0: none yet). @rt safe
+  virtual const core::MpcPlan& Latest(double t) noexcept = 0;
+  /// Counters for summary.json.
+  virtual std::uint64_t solves() const noexcept = 0;
+  virtual std::uint64_t failures() const noexcept = 0;
+  virtual std::uint64_t deadline_misses() const noexcept = 0;
+  /// Wall-clock time and Ipopt iterations of the most recent completed solve.
+  virtual double last_solve_ms() const noexcept = 0;
+  virtual int last_iterations() const noexcept = 0;
+};
+
+/// Synchronous solve at Submit(); the plan becomes visible `latency_s` later (modelled compute latency).
+/// Submit() runs Ipopt in the caller's thread: lockstep simulation only.
+class LockstepMpcClient final : public MpcClient {
+ public:
+  LockstepMpcClient(mpc::MpcSolver& solver, double latency_s, double deadline_s)
+      : solver_(solver), latency_s_(latency_s), deadline_s_(deadline_s) {}
+  void Submit(const mpc::MpcInput& input) noexcept override;
+  const core::MpcPlan& Latest(double t) noexcept override;
+  std::uint64_t solves() const noexcept override { return solves_; }
+  std::uint64_t failures() const noexcept override { return failures_; }
+  std::uint64_t deadline_misses() const noexcept override { return misses_; }
+  double last_solve_ms() const noexcept override { return last_ms_; }
+  int last_iterations() const noexcept override { return last_iterations_; }
+
+ private:
+  mpc::MpcSolver& solver_;
+  double latency_s_;
+  double deadline_s_;
+  core::MpcPlan current_{};
+  core::MpcPlan pending_{};
+  bool has_pending_ = false;
+  double pending_visible_at_ = 0.0;
+  std::uint64_t solves_ = 0, failures_ = 0, misses_ = 0;
+  double last_ms_ = 0.0;
+  int last_iterations_ = 0;
+};
+
+}  // namespace strider::firmware

@@ -1,0 +1,26 @@
+// SPDX-License-Identifier: MIT
+// Controller parameters: tuned defaults (some derived from the robot model), overridable from a YAML file whose
+// keys are validated (unknown key or out-of-range value -> ConfigError naming it).
+#pragma once
+
+#include <string>
+
+#include "control/core/robot_description.hpp"
+#include "firmware/controller.hpp"
+
+namespace strider::firmware {
+
+/// The nominal stance of DESIGN.md §4 in actuated order: hip_fe -0.565, knee +0.565 (jd; jp follows),
+/// ankle_fe -0.565, shoulder_aa +-0.523, elbow -1.57, all else 0.
+core::ActuatedVector NominalPosture();
+
+/// Defaults, with the model-derived values filled in: MPC mass and constant centroidal inertia (the locked inertia
+/// about the CoM at the nominal stance, torso axes), torque limits from the URDF efforts. @rt init-only
+ControllerParams DefaultParams(const core::RobotDescription& desc);
+
+/// Applies the overrides of a YAML parameter file (see firmware/params/default.yaml for every key).
+/// @throws core::ConfigError naming the file, key and allowed range. @rt init-only
+void ApplyParamsFile(const std::string& path, ControllerParams* params);
+void ApplyParamsYaml(const std::string& yaml, const std::string& origin, ControllerParams* params);
+
+}  // namespace strider::firmware

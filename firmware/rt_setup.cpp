@@ -1,0 +1,97 @@
+// SPDX-License-Identifier: MIT
+#include "firmware/rt_setup.hpp"
+
+#include <pthread.h>
+#include <sched.h>
+#include <sys/mman.h>
+#include <time.h>
+
+#include <cerrno>
+#include <cstring>
+#include <sstream>
+
+namespace strider::firmware {
+namespace {
+
+// Touches `bytes` of stack so that the pages are resident (and locked) before the loop runs.
+__attribute__((noinline)) void PrefaultStack(std::size_t bytes) {
+  volatile unsigned char* buf = static_cast<volatile unsigned char*>(__builtin_alloca(bytes));
+  for (std::size_t i = 0; i < bytes; i += 4096) buf[i] = 0;
+  buf[bytes - 1] = 0;
+}
+
+void Note(std::string* errors, const char* what, int err) {
+  *errors += std::string(what) + ": " + std::strerror(err) + "\n";
+}
+
+RtGrant Schedule(int priority, int cpu, RtGrant g) {
+  if (priority > 0) {
+    sched_param sp{};
+    sp.sched_priority = priority;
+    const int rc = pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp);
+    if (rc == 0) {
+      int policy = 0;
+      sched_param got{};
+      pthread_getschedparam(pthread_self(), &policy, &got);
+      g.fifo = policy == SCHED_FIFO;
+      g.priority = got.sched_priority;
+    } else {
+      Note(&g.errors, "SCHED_FIFO", rc);
+    }
+  }
+  if (cpu >= 0) {
+    cpu_set_t set;
+    CPU_ZERO(&set);
+    CPU_SET(static_cast<unsigned>(cpu), &set);
+    const int rc = pthread_setaffinity_np(pthread_self(), sizeof(set), &set);
+    if (rc == 0) {
+      g.affinity = true;
+      g.cpu = cpu;
+    } else {
+      Note(&g.errors, "CPU affinity", rc);
+    }
+  }
+  return g;
+}
+
+}  // namespace
+
+std::string RtGrant::Describe() const {
+  std::ostringstream os;
+  os << "memory locked: " << (memory_locked ? "yes" : "no") << ", SCHED_FIFO: "
+     << (fifo ? "yes (priority " + std::to_string(priority) + ")" : std::string("no"))
+     << ", CPU affinity: " << (affinity ? "cpu " + std::to_string(cpu) : std::string("no"))
+     << ", stack prefaulted: " << (stack_prefaulted ? "yes" : "no");
+  return os.str();
+}
+
+RtGrant SetUpRealtimeThread(const RtRequest& request) {
+  RtGrant g;
+  if (request.lock_memory) {
+    if (mlockall(MCL_CURRENT | MCL_FUTURE) == 0) g.memory_locked = true;
+    else Note(&g.errors, "mlockall", errno);
+  }
+  if (request.prefault_stack_bytes > 0) {
+    PrefaultStack(request.prefault_stack_bytes);
+    g.stack_prefaulted = true;
+  }
+  return Schedule(request.priority, request.cpu, g);
+}
+
+RtGrant SetUpWorkerThread(int priority, int cpu) { return Schedule(priority, cpu, RtGrant{}); }
+
+std::int64_t MonotonicClock::now_ns() const noexcept {
+  timespec ts{};
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return static_cast<std::int64_t>(ts.tv_sec) * 1000000000LL + ts.tv_nsec;
+}
+
+void MonotonicClock::SleepUntil(std::int64_t t_ns) noexcept {
+  timespec ts{};
+  ts.tv_sec = static_cast<time_t>(t_ns / 1000000000LL);
+  ts.tv_nsec = static_cast<long>(t_ns % 1000000000LL);
+  while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR) {
+  }
+}
+
+}  // namespace strider::firmware

@@ -1,0 +1,322 @@
+// SPDX-License-Identifier: MIT
+// strider-sim: the full controller against the in-process ODE HAL; runs a scenario and writes summary.json, the
+// per-tick log and the footstep table to --out.
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <limits>
+#include <memory>
+#include <vector>
+
+#include "control/core/status.hpp"
+#include "control/model/knee_coupling.hpp"
+#include "control/mpc/mpc_solver.hpp"
+#include "firmware/cli.hpp"
+#include "firmware/config/urdf_loader.hpp"
+#include "firmware/controller.hpp"
+#include "firmware/json_writer.hpp"
+#include "firmware/log_sink.hpp"
+#include "firmware/mpc_client.hpp"
+#include "firmware/params.hpp"
+#include "firmware/rt_loop.hpp"
+#include "firmware/scenario.hpp"
+#include "firmware/timing_stats.hpp"
+#include "firmware/version.hpp"
+#include "sim_hal/sim_hal.hpp"
+#include "sim_hal/world/world.hpp"
+
+namespace strider::firmware {
+namespace {
+
+namespace fs = std::filesystem;
+
+/// Ground-truth observer: fills the simulator columns of the log and the scenario outcome.
+class SimObserver final : public TickObserver {
+ public:
+  SimObserver(sim::World& world, const Scenario& scenario, bool use_truth, std::size_t expected_solves)
+      : world_(world), scenario_(scenario), use_truth_(use_truth) {
+    mpc_iterations_.reserve(expected_solves + 64);  // no allocation inside the loop
+    const double c = std::cos(scenario.walk.heading_rad), s = std::sin(scenario.walk.heading_rad);
+    heading_ = core::Vec3(c, s, 0.0);
+    truth_state_ = Truth(world.ground_truth());
+  }
+
+  void OnTick(std::uint64_t, double t, Mode mode, LogRecord* rec) noexcept override {
+    const sim::GroundTruth gt = world_.ground_truth();
+    truth_state_ = Truth(gt);
+    rec->true_base = gt.q.head<3>();
+    rec->true_com = gt.com_W;
+    for (std::size_t f = 0; f < 2; ++f) rec->true_foot[f] = world_.body_pose(f == 0 ? 7 : 14) * kSoleInAnkle;
+    const core::ObstacleSet obs = world_.obstacle_states(gt.t);
+    rec->obstacles = obs.count;
+    for (int i = 0; i < obs.count && i < 2; ++i) rec->obstacle[static_cast<std::size_t>(i)] = obs.obstacle[static_cast<std::size_t>(i)].p_WO;
+    rec->clearance = obs.count > 0 ? world_.min_clearance() : -1.0;
+    if (!fell_ && (gt.base_height < 0.5 || gt.torso_tilt > M_PI / 4.0)) {
+      fell_ = true;
+      fell_at_ = t;
+    }
+    if (scenario_.goal_x_m && heading_.dot(gt.q.head<3>()) >= *scenario_.goal_x_m) goal_reached_ = true;
+    if (rec->mpc_solved) {
+      mpc_ms_.Add(rec->mpc_solve_ms);
+      if (mpc_iterations_.size() < mpc_iterations_.capacity()) mpc_iterations_.push_back(rec->mpc_iterations);
+    }
+    max_est_error_ = std::max(max_est_error_, (rec->est_base - rec->true_base).norm());
+    if (mode == Mode::kWalk) walked_ = true;
+    final_base_ = gt.q.head<3>();
+  }
+  const core::RobotState* Truth() noexcept override { return use_truth_ ? &truth_state_ : nullptr; }
+
+  static core::RobotState Truth(const sim::GroundTruth& gt) {
+    core::RobotState s;
+    s.t = gt.t;
+    s.q = gt.q;
+    s.v = gt.v;
+    return s;
+  }
+
+  // The sole frame in the ankle_ie body (URDF l/r_foot_contact).
+  static inline const core::Vec3 kSoleInAnkle = core::Vec3(0, 0, -0.0877995);
+
+  bool fell() const { return fell_; }
+  double fell_at() const { return fell_at_; }
+  bool goal_reached() const { return goal_reached_; }
+  const TimingStats& mpc_ms() const { return mpc_ms_; }
+  double mpc_iterations_p50() const {
+    if (mpc_iterations_.empty()) return 0.0;
+    std::vector<int> v = mpc_iterations_;
+    std::nth_element(v.begin(), v.begin() + static_cast<long>(v.size() / 2), v.end());
+    return v[v.size() / 2];
+  }
+  double max_estimation_error() const { return max_est_error_; }
+  const core::Vec3& final_base() const { return final_base_; }
+
+ private:
+  sim::World& world_;
+  const Scenario& scenario_;
+  bool use_truth_;
+  core::RobotState truth_state_;
+  core::Vec3 heading_ = core::Vec3::UnitX();
+  bool fell_ = false;
+  double fell_at_ = -1.0;
+  bool goal_reached_ = false;
+  bool walked_ = false;
+  TimingStats mpc_ms_;
+  std::vector<int> mpc_iterations_;
+  double max_est_error_ = 0.0;
+  core::Vec3 final_base_ = core::Vec3::Zero();
+};
+
+void Stats(JsonWriter& j, const char* key, const TimingStats& s) {
+  j.BeginObject(key)
+      .Integer("count", static_cast<long long>(s.count()))
+      .Number("p50", s.Percentile(50))
+      .Number("p99", s.Percentile(99))
+      .Number("max", s.max())
+      .EndObject();
+}
+
+// The robot at the nominal stance, soles flat on z = 0, the sole midpoint at the world origin.
+void InitialState(const core::RobotDescription& desc, const ControllerParams& p, core::ConfigVector* q,
+                  core::VelocityVector* v) {
+  model::RobotModel m;
+  if (m.Init(desc) != core::Status::kOk) throw core::ConfigError(std::string(m.init_error()));
+  model::ReducedConfigVector qr = model::ReducedConfigVector::Zero();
+  qr(6) = 1.0;
+  qr.tail<core::kNumActuated>() = p.posture;
+  core::ConfigVector q0 = model::ExpandConfiguration(qr);
+  (void)m.Update(q0);
+  const core::Vec3 l = m.FramePose(m.FrameIndex("l_foot_contact")).p;
+  const core::Vec3 r = m.FramePose(m.FrameIndex("r_foot_contact")).p;
+  const core::Vec3 mid = 0.5 * (l + r);
+  q0.head<3>() = -mid;
+  *q = q0;
+  v->setZero();
+}
+
+void WriteFootsteps(const std::string& path, const Controller& c) {
+  std::ofstream o(path);
+  o << "kind,index,foot,x,y,z,yaw,t_touchdown,t_liftoff\n";
+  auto dump = [&o](const char* kind, const core::ContactPlan& p) {
+    for (int i = 0; i < p.count; ++i) {
+      const auto& k = p.contact[static_cast<std::size_t>(i)];
+      o << kind << ',' << i << ',' << int{k.foot} << ',' << k.p_WS.x() << ',' << k.p_WS.y() << ',' << k.p_WS.z()
+        << ',' << k.yaw << ',' << (std::isfinite(k.t_touchdown) ? k.t_touchdown : -1.0) << ','
+        << (std::isfinite(k.t_liftoff) ? k.t_liftoff : -1.0) << '\n';
+    }
+  };
+  dump("nominal", c.nominal_plan());
+  dump("planned", c.planned_plan());
+}
+
+int Main(int argc, char** argv) {
+  Cli cli("strider-sim", "Runs the Strider controller against the ODE simulation of DRACO3 (lockstep by default).");
+  cli.AddString("--scenario", "NAME|FILE", "built-in scenario (stand, walk, push, obstacle) or a scenario file", "stand");
+  cli.AddString("--out", "DIR", "output directory for summary.json, log.csv, timing.csv, footsteps.csv", "");
+  cli.AddString("--config", "FILE", "controller parameter overrides (YAML; see firmware/params/default.yaml)", "");
+  cli.AddString("--model", "FILE", "robot model file (URDF)", DataDir() + "/robot/draco3.urdf");
+  cli.AddInt("--seed", 0, 4294967295LL, "seed of the simulation's random processes (IMU noise)", 1);
+  cli.AddDouble("--duration", 0.0, 3600.0, "override the scenario duration [s] (0: the scenario's)", 0.0);
+  cli.AddSwitch("--ground-truth", "feed the controller the simulator's state instead of the estimator's");
+  cli.AddSwitch("--imu-noise", "add seeded IMU noise and bias");
+  cli.AddSwitch("--quiet", "print only errors");
+  if (!cli.Parse(argc, argv, VersionText("strider-sim"))) return 0;
+
+  const Scenario scenario = LoadScenario(cli.str("--scenario"));
+  const core::RobotDescription desc = config::LoadUrdf(cli.str("--model"));
+  ControllerParams params = DefaultParams(desc);
+  if (cli.given("--config")) ApplyParamsFile(cli.str("--config"), &params);
+  const double duration = cli.num("--duration") > 0.0 ? cli.num("--duration") : scenario.duration_s;
+  const std::string out = cli.given("--out") ? cli.str("--out") : "out/" + scenario.name;
+  std::error_code ec;
+  fs::create_directories(out, ec);
+  if (ec) throw core::ConfigError("--out: cannot create '" + out + "': " + ec.message());
+
+  // World.
+  sim::WorldConfig wc;
+  wc.step_s = 1.0 / params.rate_hz;
+  wc.seed = static_cast<std::uint64_t>(cli.integer("--seed"));
+  wc.imu.enabled = cli.on("--imu-noise");
+  for (const auto& p : scenario.pushes) {
+    if (wc.num_pushes >= sim::kMaxPushes)
+      throw core::ConfigError(scenario.source + ": at most " + std::to_string(sim::kMaxPushes) + " pushes");
+    wc.pushes[static_cast<std::size_t>(wc.num_pushes++)] = sim::PushSpec{p.at_s, p.duration_s, p.force_n};
+  }
+  for (const auto& o : scenario.obstacles) {
+    sim::ObstacleSpec s;
+    s.shape = o.shape;
+    s.size = o.size;
+    s.start_W = o.start_xyz;
+    s.stop_W = o.stop_xyz;
+    s.move_start_s = o.move_start_s;
+    s.move_duration_s = o.move_duration_s;
+    wc.obstacles[static_cast<std::size_t>(wc.num_obstacles++)] = s;
+  }
+  sim::World world(desc, wc);
+  core::ConfigVector q0;
+  core::VelocityVector v0;
+  InitialState(desc, params, &q0, &v0);
+  if (world.SetState(q0, v0) != core::Status::kOk)
+    throw core::ConfigError("simulation: cannot place the robot: " + std::string(world.last_error()));
+  sim::SimHal sim_hal(world);
+  (void)sim_hal.joints().Enable();
+
+  // Controller, MPC (synchronous in lockstep), loop.
+  mpc::MpcSolver solver;
+  const core::Status ms = solver.Init(params.mpc);
+  if (ms != core::Status::kOk) throw core::ConfigError(std::string("mpc: solver init failed: ") + core::ToString(ms));
+  LockstepMpcClient mpc_client(solver, params.mpc_latency_s, params.mpc.dt);
+  Controller controller;
+  controller.Init(desc, params, &mpc_client);
+  LoopConfig lc;
+  lc.rate_hz = params.rate_hz;
+  lc.duration_s = duration;
+  lc.stand_ramp_s = params.stand_ramp_s;
+  lc.damping_s = 0.002;  // the simulated robot starts standing: pass through DAMPING (INIT -> DAMPING -> STAND)
+  lc.walk_after_stand = scenario.walk.enabled || !scenario.pushes.empty() || !scenario.obstacles.empty();
+  lc.lockstep = true;
+  LogSink log;
+  log.Open(out);
+  const auto expected_solves = static_cast<std::size_t>(duration / params.mpc.dt) + 16;
+  SimObserver observer(world, scenario, cli.on("--ground-truth"), expected_solves);
+  RtLoop loop(sim_hal.hal(), controller, desc, lc, &log, &observer);
+  if (scenario.walk.enabled) {
+    footstep::NominalParams w;
+    w.steps = scenario.walk.steps;
+    w.step_length_m = scenario.walk.step_length_m;
+    w.step_width_m = scenario.walk.step_width_m;
+    w.step_time_s = scenario.walk.step_time_s;
+    w.double_stance_s = 2.0 * params.mpc.dt;  // paper Fig. 4: 2 nodes of double stance
+    w.start_s = scenario.walk.start_s;
+    w.start_yaw_rad = scenario.walk.heading_rad;
+    if (w.step_time_s <= w.double_stance_s + params.mpc.dt)
+      throw core::ConfigError(scenario.source + ": walk.step_time_s must exceed " +
+                              std::to_string(w.double_stance_s + params.mpc.dt) + " s (double stance + one node)");
+    // The footsteps start from the stance measured when the loop starts (Controller::Start).
+    controller.ScheduleWalk(w);
+  }
+  if (!cli.on("--quiet"))
+    std::printf("strider-sim: scenario '%s' (%.1f s), output in %s\n", scenario.name.c_str(), duration, out.c_str());
+  const int rc = loop.Run();
+  log.Stop();
+  WriteFootsteps(out + "/footsteps.csv", controller);
+
+  // summary.json (DESIGN §6).
+  const LoopStats& st = loop.stats();
+  JsonWriter j;
+  j.BeginObject();
+  j.String("scenario", scenario.name);
+  j.Integer("seed", cli.integer("--seed"));
+  j.Number("sim_time_s", world.time());
+  j.Bool("fell", observer.fell());
+  j.Integer("collisions", world.collision_count());
+  j.Number("min_obstacle_clearance_m", scenario.obstacles.empty() ? std::numeric_limits<double>::quiet_NaN() : world.min_clearance());
+  const core::Vec3 b = observer.final_base();
+  j.Numbers("base_final_xyz", {b.x(), b.y(), b.z()});
+  j.Bool("goal_reached", observer.goal_reached());
+  j.BeginObject("timing");
+  Stats(j, "mpc_solve_ms", observer.mpc_ms());
+  Stats(j, "planner_solve_us", st.planner_us);
+  Stats(j, "wbc_tick_us", st.wbc_us);
+  Stats(j, "tick_us", st.tick_us);
+  j.EndObject();
+  j.BeginObject("mpc");
+  j.Integer("solves", static_cast<long long>(mpc_client.solves()));
+  j.Integer("failures", static_cast<long long>(mpc_client.failures()));
+  j.Number("iterations_p50", observer.mpc_iterations_p50());
+  j.Integer("deadline_misses", static_cast<long long>(mpc_client.deadline_misses()));
+  j.EndObject();
+  j.Integer("rt_heap_allocations", static_cast<long long>(st.rt_heap_allocations));
+  j.String("mode_final", ToString(loop.mode()));
+  j.BeginArray("faults");
+  for (int id = 1; id < static_cast<int>(core::FaultId::kCount); ++id) {
+    const auto fid = static_cast<core::FaultId>(id);
+    if (!loop.faults().has(fid)) continue;
+    const core::FaultRecord& r = loop.faults().record(fid);
+    j.BeginObject()
+        .String("id", core::ToString(fid))
+        .Integer("cycle", static_cast<long long>(r.cycle))
+        .Integer("index", r.index)
+        .Number("value", r.value)
+        .EndObject();
+  }
+  j.EndArray();
+  j.Number("max_estimation_error_m", observer.max_estimation_error());
+  j.Integer("wbc_failures", static_cast<long long>(st.wbc_failures));
+  j.Integer("log_drops", static_cast<long long>(log.drops()));
+  j.EndObject();
+  std::ofstream(out + "/summary.json") << j.str() << "\n";
+
+  if (!cli.on("--quiet")) {
+    std::printf("strider-sim: %s after %.2f s: fell=%s goal_reached=%s collisions=%d mpc solves=%llu failures=%llu\n",
+                rc == 0 ? "finished" : "FAULT", world.time(), observer.fell() ? "true" : "false",
+                observer.goal_reached() ? "true" : "false", world.collision_count(),
+                static_cast<unsigned long long>(mpc_client.solves()),
+                static_cast<unsigned long long>(mpc_client.failures()));
+  }
+  if (rc != 0) {
+    const core::FaultRecord& f = loop.faults().first();
+    std::fprintf(stderr, "strider-sim: fault %s at cycle %llu (index %d, value %g); robot put in damping\n",
+                 core::ToString(f.id), static_cast<unsigned long long>(f.cycle), f.index, f.value);
+  }
+  return rc;
+}
+
+}  // namespace
+}  // namespace strider::firmware
+
+int main(int argc, char** argv) {
+  try {
+    return strider::firmware::Main(argc, argv);
+  } catch (const strider::firmware::UsageError& e) {
+    std::fprintf(stderr, "%s\n", e.message.c_str());
+    return 2;
+  } catch (const strider::core::ConfigError& e) {
+    std::fprintf(stderr, "strider-sim: %s\n", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "strider-sim: error: %s\n", e.what());
+    return 1;
+  }
+}
