@@ -1,2 +1,16 @@
 # SPDX-License-Identifier: MIT
 # Tests of control/wbc.
+
+# QP solver: analytic and edge cases, the Ipopt cross-check (Ipopt is the reference only, never in control/wbc),
+# and the allocation guard.
+strider_add_test(NAME qp_solver_test SRCS qp_solver_test.cpp LABELS unit DEPS strider::wbc)
+if(TARGET PkgConfig::IPOPT)
+  strider_add_test(NAME qp_solver_ipopt_test SRCS qp_solver_ipopt_test.cpp ipopt_qp_reference.cpp LABELS unit
+                   DEPS strider::wbc PkgConfig::IPOPT)
+endif()
+strider_add_test(NAME qp_solver_no_alloc_test SRCS qp_solver_no_alloc_test.cpp LABELS unit no_alloc
+                 DEPS strider::wbc)
+# Eigen's runtime malloc guard and live eigen_asserts on a locally instantiated size; deliberately not linked against
+# strider::wbc (header-only use), so that no other object compiles Eigen with different settings.
+strider_add_test(NAME qp_solver_eigen_guard_test SRCS qp_solver_eigen_guard_test.cpp LABELS unit no_alloc
+                 DEPS strider::core)
