@@ -8,7 +8,8 @@ set(MPC_SRCS
   contact_schedule.cpp
   foot_trajectory.cpp
   warm_start.cpp
-  plan_interpolation.cpp)
+  plan_interpolation.cpp
+  mpc_worker.cpp)
 if(STRIDER_WITH_IPOPT)
   strider_add_library(NAME mpc SRCS ${MPC_SRCS} mpc_solver.cpp DEPS strider::core PRIVATE_DEPS PkgConfig::IPOPT)
 else()

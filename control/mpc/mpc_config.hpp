@@ -19,7 +19,7 @@ struct MpcWeights {
   double foot_xy = 20.0;       ///< Lambda_c,xy, eq. 15, per contact point [1/m^2]; must be < foot_z
   double foot_z = 2.0e3;       ///< Lambda_c,z, eq. 15, per contact point [1/m^2]
   double com_acc = 2.0e-2;     ///< Lambda_rddot, eq. 16 [s^4/m^2]
-  double force = 1.0e-5;       ///< Lambda_W, eq. 16, per contact point [1/N^2]
+  double force = 2.0e-6;       ///< Lambda_W, eq. 16, per contact point [1/N^2]
   double ang_vel = 2.0;        ///< Lambda_omega, eq. 16 [s^2/rad^2]
   // --- beyond the paper (documented in srbd_problem.hpp) ---
   double foot_acc = 1.0e-3;    ///< penalty on the foot accelerations c_ddot (keeps the KKT regular) [s^4/m^2]
@@ -30,14 +30,14 @@ struct MpcWeights {
 
 /// Ipopt options and the receding-horizon policy.
 struct MpcSolverOptions {
-  int max_iter_warm = 8;            ///< iteration cap of a warm-started solve
+  int max_iter_warm = 30;           ///< iteration cap of a warm-started solve (real time: the budget cuts first)
   int max_iter_cold = 100;          ///< iteration cap of a cold solve
   double tol = 1e-3;                ///< Ipopt `tol` (scaled NLP error)
   double acceptable_tol = 1e-2;     ///< Ipopt `acceptable_tol`
   int acceptable_iter = 1;          ///< Ipopt `acceptable_iter` (consecutive acceptable iterates to stop)
   double constr_viol_tol = 1e-4;    ///< Ipopt `constr_viol_tol` (dynamics defects) [m, rad, m/s]
   double acceptable_constr_viol_tol = 1e-3;  ///< Ipopt `acceptable_constr_viol_tol`
-  double mu_init_warm = 1e-4;       ///< Ipopt `mu_init` for warm starts
+  double mu_init_warm = 1e-3;       ///< Ipopt `mu_init` for warm starts (1e-4 stalls after pushes, FORMULATION.md)
   double bound_push_warm = 1e-6;    ///< warm_start_bound_push / _frac / slack_bound_push / mult_bound_push
   /// Wall-clock budget per solve, checked by Ipopt once per iteration (intermediate callback) [s]. <= 0 disables
   /// (lockstep simulation: only the iteration caps bound the solve, which keeps it deterministic).
@@ -61,6 +61,7 @@ struct MpcSolverOptions {
   int mumps_mem_percent = 100;      ///< Ipopt `mumps_mem_percent` (its default 1000 over-allocates every factorisation)
   int print_level = 0;              ///< Ipopt `print_level`
   bool print_timing_statistics = false;  ///< Ipopt `print_timing_statistics`
+  bool fast_step_computation = true;     ///< Ipopt `fast_step_computation` (no residual check of the KKT solve)
   /// Further Ipopt options, applied last (tests: derivative_test, output_file, ...). Init-time data.
   std::vector<std::pair<std::string, std::string>> string_options;
   std::vector<std::pair<std::string, double>> numeric_options;

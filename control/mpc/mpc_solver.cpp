@@ -321,11 +321,19 @@ struct MpcSolver::Impl {
     SetOption(o, "constr_viol_tol", s.constr_viol_tol);
     SetOption(o, "acceptable_constr_viol_tol", s.acceptable_constr_viol_tol);
     SetOption(o, "print_timing_statistics", std::string(s.print_timing_statistics ? "yes" : "no"));
+    SetOption(o, "fast_step_computation", std::string(s.fast_step_computation ? "yes" : "no"));
+    // Warm starts: keep the shifted iterate (and its multipliers) where it is instead of pushing it inside.
+    SetOption(o, "warm_start_bound_push", s.bound_push_warm);
+    SetOption(o, "warm_start_bound_frac", s.bound_push_warm);
+    SetOption(o, "warm_start_slack_bound_push", s.bound_push_warm);
+    SetOption(o, "warm_start_slack_bound_frac", s.bound_push_warm);
+    SetOption(o, "warm_start_mult_bound_push", s.bound_push_warm);
     for (const auto& [k, v] : s.string_options) SetOption(o, k, v);
     for (const auto& [k, v] : s.numeric_options) SetOption(o, k, v);
     for (const auto& [k, v] : s.integer_options) SetOption(o, k, v);
   }
 
+  // Per-run options (the rest is set once in Init; config extras there override the defaults above).
   void ApplyRunOptions(bool warm) {
     Ipopt::OptionsList& o = *app->Options();
     const MpcSolverOptions& s = cfg.solver;
@@ -334,13 +342,6 @@ struct MpcSolver::Impl {
     o.SetIntegerValue("max_iter", warm ? s.max_iter_warm : s.max_iter_cold);
     const double cpu = warm ? s.max_cpu_time_s : s.max_cpu_time_cold_s;
     o.SetNumericValue("max_cpu_time", forced_timeouts > 0 ? 1e-9 : (cpu > 0.0 ? cpu : 1e6));
-    if (warm) {
-      o.SetNumericValue("warm_start_bound_push", s.bound_push_warm);
-      o.SetNumericValue("warm_start_bound_frac", s.bound_push_warm);
-      o.SetNumericValue("warm_start_slack_bound_push", s.bound_push_warm);
-      o.SetNumericValue("warm_start_slack_bound_frac", s.bound_push_warm);
-      o.SetNumericValue("warm_start_mult_bound_push", s.bound_push_warm);
-    }
   }
 };
 

@@ -29,7 +29,8 @@ Status InterpolatePlan(const MpcPlan& plan, double t, ForceInterpolation force_m
   constexpr int kN = core::kMpcIntervals;
   const double dt = plan.dt;
   const double rel = std::clamp(t - plan.t0, 0.0, kN * dt);
-  const int k = std::min(static_cast<int>(rel / dt), kN - 1);
+  // A time on a node belongs to the interval it starts (t0 + k dt - t0 may round just below k dt).
+  const int k = std::min(static_cast<int>(rel / dt + 1e-9), kN - 1);
   const double tau = std::clamp(rel - k * dt, 0.0, dt);
   const double s = tau / dt;
   const MpcNode& a = plan.node[static_cast<std::size_t>(k)];
