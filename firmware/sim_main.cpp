@@ -202,7 +202,14 @@ int Main(int argc, char** argv) {
   sim::SimHal sim_hal(world);
   (void)sim_hal.joints().Enable();
 
-  // Controller, MPC (synchronous in lockstep), loop.
+  // Controller, MPC (synchronous in lockstep), loop. In lockstep every solve is bounded by its iteration caps only,
+  // so the trajectory does not depend on the machine's speed or load; the wall-clock budgets are for real time, and
+  // deadline_misses still reports solves whose wall time exceeded the node time.
+  params.mpc.solver.time_budget_s = 0.0;
+  params.mpc.solver.max_cpu_time_s = 0.0;
+  params.mpc.solver.late_after_s = 0.0;
+  params.mpc.solver.time_budget_cold_s = 0.0;
+  params.mpc.solver.max_cpu_time_cold_s = 0.0;
   mpc::MpcSolver solver;
   const core::Status ms = solver.Init(params.mpc);
   if (ms != core::Status::kOk) throw core::ConfigError(std::string("mpc: solver init failed: ") + core::ToString(ms));
@@ -241,6 +248,15 @@ int Main(int argc, char** argv) {
   const int rc = loop.Run();
   log.Stop();
   WriteFootsteps(out + "/footsteps.csv", controller);
+  {
+    std::ofstream o(out + "/obstacles.csv");
+    o << "index,shape,size_x,size_y,size_z\n";
+    for (std::size_t i = 0; i < scenario.obstacles.size(); ++i) {
+      const auto& ob = scenario.obstacles[i];
+      const char* shape = ob.shape == core::ShapeType::kSphere ? "sphere" : (ob.shape == core::ShapeType::kCylinder ? "cylinder" : "box");
+      o << i << ',' << shape << ',' << ob.size.x() << ',' << ob.size.y() << ',' << ob.size.z() << '\n';
+    }
+  }
 
   // summary.json (DESIGN §6).
   const LoopStats& st = loop.stats();

@@ -1,0 +1,27 @@
+# SPDX-License-Identifier: MIT
+# Scenario acceptance tests (label sim): strider-sim runs in lockstep and its summary.json is checked.
+# They run serially (RUN_SERIAL) so that the wall-clock figures (MPC deadline) are not distorted by each other.
+set(SIM $<TARGET_FILE:strider-sim>)
+set(CHECK /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_scenario.py)
+set(OUT ${CMAKE_CURRENT_BINARY_DIR})
+set(COMMON_EXPECT fell=false collisions=0 mpc.deadline_misses=0 rt_heap_allocations=0)
+
+add_test(NAME scenario_stand_sim_test
+  COMMAND ${CHECK} ${SIM} ${OUT}/stand stand --expect ${COMMON_EXPECT} --max max_estimation_error_m=0.01)
+add_test(NAME scenario_walk_sim_test
+  COMMAND ${CHECK} ${SIM} ${OUT}/walk walk --expect ${COMMON_EXPECT} goal_reached=true
+          --max max_estimation_error_m=0.05)
+add_test(NAME scenario_push_sim_test
+  COMMAND ${CHECK} ${SIM} ${OUT}/push push --expect ${COMMON_EXPECT})
+add_test(NAME scenario_obstacle_sim_test
+  COMMAND ${CHECK} ${SIM} ${OUT}/obstacle obstacle --expect ${COMMON_EXPECT} goal_reached=true
+          --min min_obstacle_clearance_m=0.0)
+add_test(NAME scenario_walk_800hz_sim_test
+  COMMAND ${CHECK} ${SIM} ${OUT}/walk800 walk --args "--config ${CMAKE_CURRENT_SOURCE_DIR}/rate_800hz.yaml"
+          --expect ${COMMON_EXPECT} goal_reached=true)
+add_test(NAME scenario_determinism_sim_test
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_determinism.py ${SIM} ${OUT}/determinism push 4
+          --imu-noise)
+set_tests_properties(scenario_stand_sim_test scenario_walk_sim_test scenario_push_sim_test scenario_obstacle_sim_test
+                     scenario_walk_800hz_sim_test scenario_determinism_sim_test
+                     PROPERTIES LABELS sim RUN_SERIAL TRUE TIMEOUT 900)
