@@ -13,10 +13,6 @@ using P = SrbdProblem;
 constexpr int kN = P::kN;
 constexpr int kFeet = core::kNumFeet;
 
-void CopyBlock(const std::vector<double>& src, int from, int len, std::vector<double>* dst, int to) {
-  std::copy(src.begin() + from, src.begin() + from + len, dst->begin() + to);
-}
-
 // Node state at fractional node position tau of `x`; past the last node the CoM moves on with its last velocity
 // and everything else holds.
 void NodeAt(const std::vector<double>& x, double tau, double dt, double* out) {
@@ -62,11 +58,26 @@ void ShiftIterate(const Iterate& prev, double shift_nodes, double dt, Iterate* o
       out->z_u[static_cast<std::size_t>(P::X(k) + c)] = 0.0;
     }
     if (k == kN) break;
-    const int j = std::clamp(static_cast<int>(std::floor(k + 0.5 + s)), 0, kN - 1);
-    CopyBlock(prev.x, P::U(j), P::kNu, &out->x, P::U(k));
-    CopyBlock(prev.z_l, P::U(j), P::kNu, &out->z_l, P::U(k));
-    CopyBlock(prev.z_u, P::U(j), P::kNu, &out->z_u, P::U(k));
-    CopyBlock(prev.lam, P::kNx * j, P::kNx, &out->lam, P::kNx * k);
+    // New interval k = (1 - f) of old interval j + f of old interval j + 1: the time-weighted mean of the inputs
+    // (and multipliers). With the nodes interpolated by the same weights, the linear rows (CoM position and velocity,
+    // rdd affine in lambda) of a feasible previous solution stay exactly satisfied.
+    const double tau = k + s;
+    const int j = std::min(static_cast<int>(std::floor(tau)), kN - 1);
+    const int j1 = std::min(j + 1, kN - 1);
+    const double f = j1 > j ? tau - j : 0.0;
+    for (int c = 0; c < P::kNu; ++c) {
+      const auto d = static_cast<std::size_t>(P::U(k) + c);
+      const auto a = static_cast<std::size_t>(P::U(j) + c);
+      const auto b = static_cast<std::size_t>(P::U(j1) + c);
+      out->x[d] = (1.0 - f) * prev.x[a] + f * prev.x[b];
+      out->z_l[d] = (1.0 - f) * prev.z_l[a] + f * prev.z_l[b];
+      out->z_u[d] = (1.0 - f) * prev.z_u[a] + f * prev.z_u[b];
+    }
+    for (int r = 0; r < P::kNx; ++r) {
+      const auto d = static_cast<std::size_t>(P::kNx * k + r);
+      out->lam[d] = (1.0 - f) * prev.lam[static_cast<std::size_t>(P::kNx * j + r)] +
+                    f * prev.lam[static_cast<std::size_t>(P::kNx * j1 + r)];
+    }
   }
 }
 
@@ -116,6 +127,9 @@ void AdaptIterate(const MpcConfig& config, double mu, P::Params* params, Iterate
     double* zu = it->z_u.data() + P::U(k);
     const int n_stance = static_cast<int>(ip.stance[0]) + static_cast<int>(ip.stance[1]);
     const double share = n_stance > 0 ? config.mass * config.gravity / (n_stance * P::kLamPerFoot) : 0.0;
+    // Every ray has a unit normal component: the sum of the weights is the interval's normal force.
+    double normal_before = 0.0;
+    for (int l = 0; l < P::kNu; ++l) normal_before += uk[l];
     for (int i = 0; i < kFeet; ++i) {
       const int l0 = P::kLamPerFoot * i;
       if (!ip.stance[static_cast<std::size_t>(i)]) {
@@ -130,6 +144,17 @@ void AdaptIterate(const MpcConfig& config, double mu, P::Params* params, Iterate
         uk[l0 + l] = std::max(uk[l0 + l], 1e-6 * share);
         if (seed || zl[l0 + l] <= 0.0) zl[l0 + l] = mu / uk[l0 + l];
         zu[l0 + l] = 0.0;
+      }
+    }
+    // A contact that left or entered the schedule at this interval: the stance feet take over the interval's
+    // normal force (keeps the vertical rows consistent instead of dropping or adding a foot's share).
+    double normal_after = 0.0;
+    for (int l = 0; l < P::kNu; ++l) normal_after += uk[l];
+    if (normal_before > 0.0 && normal_after > 0.0) {
+      const double scale = std::clamp(normal_before / normal_after, 0.25, 4.0);
+      for (int l = 0; l < P::kNu; ++l) {
+        uk[l] *= scale;
+        if (uk[l] > 0.0) zl[l] /= scale;  // keep lambda z_l (the complementarity) unchanged
       }
     }
   }

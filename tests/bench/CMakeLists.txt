@@ -17,3 +17,9 @@ if(STRIDER_WITH_ODE)
   target_sources(strider-bench PRIVATE sim_bench.cpp)
   target_link_libraries(strider-bench PRIVATE strider::sim_world strider::config)
 endif()
+
+# control/mpc: BM_MpcSolveWarm (closed-loop receding-horizon replay), BM_MpcSolveCold.
+if(STRIDER_WITH_IPOPT)
+  target_sources(strider-bench PRIVATE mpc_bench.cpp)
+  target_link_libraries(strider-bench PRIVATE strider::mpc)
+endif()
