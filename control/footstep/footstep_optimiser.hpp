@@ -1061,10 +1061,13 @@ FootstepResult FootstepOptimiser<MC, MO>::Solve(const core::ContactPlan& nominal
     bool have_best = false, best_safe = false;
     double best_cost = 0.0;
     // Initial guess for a side assignment (warm: only contacts on the wrong side move).
+    // An obstacle whose side is chosen now shifts every blocked contact (cold); one with a remembered side, on a
+    // warm start, moves only the contacts on its wrong side.
     auto make_guess = [&](const std::array<std::int8_t, MO>& sides, bool cold, VarVector* x0, bool cost) {
       x0->head(n) = x_base_.head(n);
       for (int o = 0; o < nobs_; ++o)
-        if (block[Idx(o)] && sides[Idx(o)] != 0) ShiftToSide(x0, o, sides[Idx(o)], cold);
+        if (block[Idx(o)] && sides[Idx(o)] != 0)
+          ShiftToSide(x0, o, sides[Idx(o)], cold || side[Idx(o)] == 0);
       return cost ? Evaluate(*x0, nullptr, nullptr) : 0.0;
     };
     auto run_candidate = [&](const std::array<std::int8_t, MO>& sides, const VarVector& x0, double) {

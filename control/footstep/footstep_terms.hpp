@@ -159,8 +159,8 @@ inline void PrimitiveColumn(Primitive k, const FootstepConfig& c, const ContactG
 inline double PrimitiveDistance(Primitive k, const FootstepConfig& c, const ContactGeom& gj, const ContactGeom& gjm1,
                                 const ContactGeom& gjm2, const Vec2& pj, const Vec2& pjm1, const Vec2& pjm2,
                                 const ObstacleFootprint& f, Vec2* d_pj, Vec2* d_pjm1, Vec2* d_pjm2) noexcept {
-  Vec2 a, b;
-  double radius, z_lo, z_hi;
+  Vec2 a = pj, b = pj;
+  double radius = 0.0, z_lo = gj.z, z_hi = gj.z;
   PrimitiveColumn(k, c, gj, gjm1, gjm2, pj, pjm1, pjm2, &a, &b, &radius, &z_lo, &z_hi);
   d_pj->setZero();
   d_pjm1->setZero();
@@ -186,8 +186,8 @@ inline double PrimitiveDistance(Primitive k, const FootstepConfig& c, const Cont
 inline double PrimitiveDistanceLowerBound(Primitive k, const FootstepConfig& c, const ContactGeom& gj,
                                           const ContactGeom& gjm1, const ContactGeom& gjm2, const Vec2& pj,
                                           const Vec2& pjm1, const Vec2& pjm2, const ObstacleFootprint& f) noexcept {
-  Vec2 a, b, q;
-  double radius, z_lo, z_hi, t;
+  Vec2 a = pj, b = pj, q;
+  double radius = 0.0, z_lo = gj.z, z_hi = gj.z, t = 0.0;
   PrimitiveColumn(k, c, gj, gjm1, gjm2, pj, pjm1, pjm2, &a, &b, &radius, &z_lo, &z_hi);
   const double h = geom::PointSegmentDistance(f.bound_c, a, b, &t, &q) - radius - f.bound_r;
   // The sphere's radius is in bound_r; its z extent is that of the centre, so widen it by the radius here.

@@ -9,6 +9,7 @@
 
 #include "control/core/messages/contact_plan.hpp"
 #include "control/core/messages/obstacle.hpp"
+#include "control/footstep/footstep_geometry.hpp"
 #include "control/footstep/footstep_terms.hpp"
 #include "control/footstep/nominal_plan.hpp"
 
@@ -107,6 +108,23 @@ inline double SampledClearance(const FootstepConfig& cfg, const core::ContactPla
   const double ta = clamp_t(plan.contact[static_cast<std::size_t>(j - 2)].t_liftoff);
   const double tb = clamp_t(plan.contact[static_cast<std::size_t>(j)].t_liftoff);
   double best = std::numeric_limits<double>::infinity();
+  {
+    // Far pairs are skipped: every primitive lies within 0.5 m of the segments between contacts j-2, j-1, j, and
+    // the obstacle within its bounding radius of its centre track; report a value that is certainly clear.
+    const double r_obs = o.shape == core::ShapeType::kBox ? o.size.head<2>().norm() : o.size.x();
+    const core::Vec3 c0 = cfg.predict_motion ? core::Vec3(o.p_WO + o.v_WO * std::max(0.0, ta - t_meas)) : o.p_WO;
+    const core::Vec3 c1 = cfg.predict_motion ? core::Vec3(o.p_WO + o.v_WO * std::max(0.0, tb - t_meas)) : o.p_WO;
+    double rough = std::numeric_limits<double>::infinity();
+    for (int s = 0; s <= 20; ++s) {
+      const Vec2 q = c0.head<2>() + (c1.head<2>() - c0.head<2>()) * (s / 20.0);
+      for (const auto& seg : {std::pair<int, int>{j - 2, j}, std::pair<int, int>{j - 1, j}}) {
+        double t;
+        Vec2 cl;
+        rough = std::min(rough, geom::PointSegmentDistance(q, pos(seg.first), pos(seg.second), &t, &cl));
+      }
+    }
+    if (rough - r_obs - 0.5 - 0.05 > 1.0) return 1.0 + rough;
+  }
   const int nprim = NumPrimitives(cfg);
   for (int k = 0; k < nprim; ++k) {
     Vec2 a, b;
