@@ -23,7 +23,7 @@ struct MpcWeights {
   double ang_vel = 2.0;        ///< Lambda_omega, eq. 16 [s^2/rad^2]
   // --- beyond the paper (documented in srbd_problem.hpp) ---
   double foot_acc = 1.0e-3;    ///< penalty on the foot accelerations c_ddot (keeps the KKT regular) [s^4/m^2]
-  double ray_reg = 1.0e-7;     ///< regularisation of the friction-pyramid ray weights (1-D null space) [1/N^2]
+  double ray_reg = 1.0e-4;     ///< on the null-space weight n . lambda of each point's 4 rays (no force effect) [1/N^2]
   double orientation = 2.0e2;  ///< quaternion toward upright with the plan's heading [-]
   double com_xy = 5.0;         ///< weak CoM x-y reference: mid-point of the feet references [1/m^2]
 };
@@ -36,7 +36,9 @@ struct MpcSolverOptions {
   double acceptable_tol = 1e-2;     ///< Ipopt `acceptable_tol`
   int acceptable_iter = 1;          ///< Ipopt `acceptable_iter` (consecutive acceptable iterates to stop)
   double constr_viol_tol = 1e-4;    ///< Ipopt `constr_viol_tol` (dynamics defects) [m, rad, m/s]
-  double acceptable_constr_viol_tol = 1e-3;  ///< Ipopt `acceptable_constr_viol_tol`
+  /// Ipopt `acceptable_constr_viol_tol`; also the dynamics defect up to which an iterate stopped by a cap or budget
+  /// is published (1 cm, 1 cm/s, 0.01 rad/s: fine for a plan replaced a few tens of ms later).
+  double acceptable_constr_viol_tol = 1e-2;
   double mu_init_warm = 1e-3;       ///< Ipopt `mu_init` for warm starts (1e-4 stalls after pushes, FORMULATION.md)
   double bound_push_warm = 1e-6;    ///< warm_start_bound_push / _frac / slack_bound_push / mult_bound_push
   /// Wall-clock budget per solve, checked by Ipopt once per iteration (intermediate callback) [s]. <= 0 disables

@@ -424,7 +424,8 @@ Status MpcSolver::Solve(const MpcInput& in, MpcPlan* out) {
     rs = Ipopt::NonIpopt_Exception_Thrown;
   }
   const double wall_ms = MsSince(start);
-  if (m.forced_timeouts > 0) --m.forced_timeouts;
+  const bool forced = m.forced_timeouts > 0;
+  if (forced) --m.forced_timeouts;
 
   st.last_warm = warm;
   st.last_ipopt_status = static_cast<int>(rs);
@@ -447,16 +448,17 @@ Status MpcSolver::Solve(const MpcInput& in, MpcPlan* out) {
     tm.symbolic_ms = tm.factor_ms = tm.backsolve_ms = tm.linear_total_ms = 0.0;
   }
 
+  // An iteration cap, the wall budget or the CPU limit stop Ipopt between iterations: an iterate that satisfies the
+  // dynamics to acceptable_constr_viol_tol (the bounds, i.e. the friction cones, hold at every iterate) is a usable
+  // plan, published as kIterationLimit; otherwise the run failed.
+  const bool usable = st.last_constraint_violation <= so.acceptable_constr_viol_tol;
   Status status = Status::kSolverFailure;
   switch (rs) {
     case Ipopt::Solve_Succeeded:
     case Ipopt::Solved_To_Acceptable_Level: status = Status::kOk; break;
-    case Ipopt::Maximum_Iterations_Exceeded:
-      status = st.last_constraint_violation <= so.acceptable_constr_viol_tol ? Status::kIterationLimit
-                                                                             : Status::kSolverFailure;
-      break;
+    case Ipopt::Maximum_Iterations_Exceeded: status = usable ? Status::kIterationLimit : Status::kSolverFailure; break;
     case Ipopt::Maximum_CpuTime_Exceeded:
-    case Ipopt::User_Requested_Stop: status = Status::kTimeout; break;
+    case Ipopt::User_Requested_Stop: status = usable && !forced ? Status::kIterationLimit : Status::kTimeout; break;
     case Ipopt::Infeasible_Problem_Detected: status = Status::kInfeasible; break;
     default: status = Status::kSolverFailure; break;
   }

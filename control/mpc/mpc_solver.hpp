@@ -61,16 +61,18 @@ class MpcSolver {
   /// Solves the OCP for the measured state and contact plan. Bad input (non-finite state, quaternion far from unit
   /// norm, invalid plan, no stance foot in the whole horizon) returns kInvalidInput / kInfeasible without calling
   /// Ipopt and leaves *out untouched. Otherwise *out receives a fresh plan (status kOk, or kIterationLimit when the
-  /// iteration cap stopped a dynamically feasible iterate), or, when the run failed or was late, the previous plan
-  /// shifted to the new t0 with the failure status; the return value is out->status. Ipopt allocates internally on
-  /// this thread. @rt worker
+  /// iteration cap, the wall budget or the CPU limit stopped an iterate that meets the dynamics to
+  /// acceptable_constr_viol_tol), or, when the run failed or was late (a warm solve over late_after_s), the previous
+  /// plan shifted to the new t0 with the failure status (kTimeout, kSolverFailure, kInfeasible); the return value is
+  /// out->status. Ipopt allocates internally on this thread. @rt worker
   core::Status Solve(const MpcInput& input, core::MpcPlan* out);
 
   /// Forgets the warm start and the previous plan (next solve is cold). @rt worker
   void Reset() noexcept;
 
   /// Fault injection (tests): the next `count` Ipopt runs get an impossible CPU-time limit (1e-9 s), so they end
-  /// with Maximum_CpuTime_Exceeded after their first iteration and go through the real failure path. @rt worker
+  /// with Maximum_CpuTime_Exceeded after their first iteration, and count as timeouts whatever that iterate is: the
+  /// real failure path. @rt worker
   void ForceTimeouts(int count) noexcept;
 
   const MpcSolverStats& stats() const noexcept;

@@ -113,6 +113,13 @@ void EvalForces(const SrbdProblem::IntervalParams& ip, const double* x, int k, I
 
 bool HasSlot(const SrbdProblem::IntervalParams& ip, int i) { return ip.stance[Z(i)] && ip.slot[Z(i)] >= 0; }
 
+// The four edge rays (mu, mu, 1), (mu, -mu, 1), (-mu, mu, 1), (-mu, -mu, 1) of one point span R^3 with a 1-D null
+// space n = (1, -1, -1, 1): n . lambda changes no force. Its weight is the only part of lambda the force costs do not
+// see, so the regularisation acts on it alone (a plain sum lambda^2 would penalise horizontal forces ~4x more than
+// vertical ones and bias the solution).
+constexpr std::array<double, 4> kNullRay = {1.0, -1.0, -1.0, 1.0};
+inline double NullRay(const double* lam4) { return lam4[0] - lam4[1] - lam4[2] + lam4[3]; }
+
 }  // namespace
 
 void SrbdProblem::Init(const MpcConfig& config) {
@@ -198,7 +205,11 @@ double SrbdProblem::Objective(const double* x) const noexcept {
     for (int i = 0; i < kFeet; ++i)
       for (int j = 0; j < kPts; ++j) f += w.force * fr.f[i][j].squaredNorm();
     const double* uk = x + U(k);
-    for (int l = 0; l < kNu; ++l) f += w.ray_reg * uk[l] * uk[l];
+    for (int i = 0; i < kFeet; ++i)
+      for (int j = 0; j < kPts; ++j) {
+        const double nl = NullRay(uk + Lam(i, j, 0));
+        f += w.ray_reg * nl * nl;
+      }
   }
   for (int s = 0; s < kSlots; ++s) {
     const SlotParams& sp = params_.slot[Z(s)];
@@ -236,7 +247,8 @@ void SrbdProblem::Gradient(const double* x, double* grad) const noexcept {
         for (int r = 0; r < kRays; ++r) {
           const Vec3 e = ip.ray_W[Z(i)].col(r);
           const int l = Lam(i, j, r);
-          gu[l] += 2 * w.com_acc * e.dot(rdd) / cfg_.mass + 2 * w.force * e.dot(fr.f[i][j]) + 2 * w.ray_reg * uk[l];
+          gu[l] += 2 * w.com_acc * e.dot(rdd) / cfg_.mass + 2 * w.force * e.dot(fr.f[i][j]) +
+                   2 * w.ray_reg * NullRay(uk + Lam(i, j, 0)) * kNullRay[Z(r)];
         }
       }
     }
@@ -403,7 +415,7 @@ void SrbdProblem::EmitBodyHessian(const double* x, double sigma, const double* m
                 if (l2 > l1) continue;
                 const Vec3 e2 = ip.ray_W[Z(i2)].col(r2);
                 double h = 2 * w.com_acc * e1.dot(e2) / (m * m);
-                if (i1 == i2 && j1 == j2) h += 2 * w.force * e1.dot(e2) + (r1 == r2 ? 2 * w.ray_reg : 0.0);
+                if (i1 == i2 && j1 == j2) h += 2 * w.force * e1.dot(e2) + 2 * w.ray_reg * kNullRay[Z(r1)] * kNullRay[Z(r2)];
                 s.Add(cu + l1, cu + l2, sigma * h);
               }
             }

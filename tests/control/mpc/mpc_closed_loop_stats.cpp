@@ -40,6 +40,8 @@ int main(int argc, char** argv) {
     else if (s == "--mu-init") cfg.solver.mu_init_warm = next();
     else if (s == "--repeat") repeat = static_cast<int>(next());
     else if (s == "--duration") opt.duration = next();
+    else if (s == "--ray-reg") cfg.weights.ray_reg = next();
+    else if (s == "--w-force") cfg.weights.force = next();
     else if (s == "--mallopt") {
       // What the firmware's RT set-up would do: keep freed heap memory (no trimming, no mmap for big blocks), so the
       // solver's per-solve allocations stop faulting fresh pages in.
