@@ -458,10 +458,11 @@ Status MpcSolver::Solve(const MpcInput& in, MpcPlan* out) {
     case Ipopt::Solved_To_Acceptable_Level: status = Status::kOk; break;
     case Ipopt::Maximum_Iterations_Exceeded: status = usable ? Status::kIterationLimit : Status::kSolverFailure; break;
     case Ipopt::Maximum_CpuTime_Exceeded:
-    case Ipopt::User_Requested_Stop: status = usable && !forced ? Status::kIterationLimit : Status::kTimeout; break;
+    case Ipopt::User_Requested_Stop: status = usable ? Status::kIterationLimit : Status::kTimeout; break;
     case Ipopt::Infeasible_Problem_Detected: status = Status::kInfeasible; break;
     default: status = Status::kSolverFailure; break;
   }
+  if (forced) status = Status::kTimeout;  // fault injection: a timeout whatever Ipopt made of the 1e-9 s limit
   if (!m.tnlp->finalized() && (status == Status::kOk || status == Status::kIterationLimit)) {
     status = Status::kSolverFailure;
   }
