@@ -18,10 +18,10 @@ core::Status ValidateContactPlan(const core::ContactPlan& plan) noexcept;
 
 /// Reference of one foot at time t (paper Sec. IV-A.2).
 struct FootReference {
-  bool stance = false;                   ///< t inside one of the foot's contacts
-  core::Vec3 p = core::Vec3::Zero();     ///< contact position, or swing reference [m]
-  double ground_z = 0.0;                 ///< height of the surface under the reference (no swing bump) [m]
-  double yaw = 0.0;                      ///< heading of the contact (swing: of the next contact) [rad]
+  bool stance = false;                ///< t inside one of the foot's contacts
+  core::Vec3 p = core::Vec3::Zero();  ///< contact position, or swing reference [m]
+  double ground_z = 0.0;              ///< height of the surface under the reference (no swing bump) [m]
+  double yaw = 0.0;                   ///< heading of the contact (swing: of the next contact) [rad]
 };
 
 /// Stance: the contact's p_WS. Swing between contacts a -> b: x-y linear from a to b over [a.t_liftoff,

@@ -41,10 +41,9 @@ void ValidateConfig(const MpcConfig& c) {
   Require(NonNeg(w.foot_xy), "weights.foot_xy", ">= 0");
   Require(NonNeg(w.foot_z) && w.foot_z > w.foot_xy, "weights.foot_z", "> weights.foot_xy (paper eq. 15)");
   Require(NonNeg(w.com_acc), "weights.com_acc", ">= 0");
-  Require(NonNeg(w.force), "weights.force", ">= 0");
+  Require(Pos(w.force), "weights.force", "> 0 (with ray_reg it makes the ray Hessian positive definite)");
   Require(NonNeg(w.ang_vel), "weights.ang_vel", ">= 0");
-  Require(Pos(w.foot_acc), "weights.foot_acc", "> 0 (the KKT is singular without it)");
-  Require(Pos(w.ray_reg), "weights.ray_reg", "> 0 (null space of the 4 rays)");
+  Require(Pos(w.ray_reg), "weights.ray_reg", "> 0 (null space of the 4 rays: the KKT is singular without it)");
   Require(NonNeg(w.orientation), "weights.orientation", ">= 0");
   Require(NonNeg(w.com_xy), "weights.com_xy", ">= 0");
   const MpcSolverOptions& s = c.solver;
@@ -65,8 +64,8 @@ void ValidateConfig(const MpcConfig& c) {
   Require(s.cold_start_after_failures >= 1, "solver.cold_start_after_failures", ">= 1");
   Require(NonNeg(s.max_warm_shift_s), "solver.max_warm_shift_s", ">= 0");
   Require(!s.linear_solver.empty(), "solver.linear_solver", "an Ipopt linear solver name");
-  Require(s.mumps_pivot_order >= 0 && s.mumps_pivot_order <= 7 && s.mumps_pivot_order != 1,
-          "solver.mumps_pivot_order", "0, 2..7");
+  Require(s.mumps_pivot_order >= 0 && s.mumps_pivot_order <= 7 && s.mumps_pivot_order != 1, "solver.mumps_pivot_order",
+          "0, 2..7");
   Require(s.mumps_permuting_scaling >= 0 && s.mumps_permuting_scaling <= 7, "solver.mumps_permuting_scaling",
           "in [0, 7]");
   Require(s.mumps_scaling >= -2 && s.mumps_scaling <= 77, "solver.mumps_scaling", "in [-2, 77]");

@@ -15,14 +15,13 @@ namespace strider::mpc {
 /// intervals (input terms, k = 0..N-1); see srbd_problem.hpp for the exact objective.
 struct MpcWeights {
   // --- the paper's terms ---
-  double com_height = 2.0e3;   ///< Lambda_CoM,z, eq. 14 [1/m^2]
-  double foot_xy = 20.0;       ///< Lambda_c,xy, eq. 15, per contact point [1/m^2]; must be < foot_z
-  double foot_z = 2.0e3;       ///< Lambda_c,z, eq. 15, per contact point [1/m^2]
-  double com_acc = 2.0e-2;     ///< Lambda_rddot, eq. 16 [s^4/m^2]
-  double force = 2.0e-6;       ///< Lambda_W, eq. 16, per contact point [1/N^2]
-  double ang_vel = 2.0;        ///< Lambda_omega, eq. 16 [s^2/rad^2]
-  // --- beyond the paper (documented in srbd_problem.hpp) ---
-  double foot_acc = 1.0e-3;    ///< penalty on the foot accelerations c_ddot (keeps the KKT regular) [s^4/m^2]
+  double com_height = 2.0e3;  ///< Lambda_CoM,z, eq. 14 [1/m^2]
+  double foot_xy = 20.0;      ///< Lambda_c,xy, eq. 15, per contact point [1/m^2]; must be < foot_z
+  double foot_z = 2.0e3;      ///< Lambda_c,z, eq. 15, per contact point [1/m^2]
+  double com_acc = 2.0e-2;    ///< Lambda_rddot, eq. 16 [s^4/m^2]
+  double force = 2.0e-6;      ///< Lambda_W, eq. 16, per contact point [1/N^2]
+  double ang_vel = 2.0;       ///< Lambda_omega, eq. 16 [s^2/rad^2]
+  // --- beyond the paper (control/mpc/FORMULATION.md says why) ---
   double ray_reg = 1.0e-4;     ///< on the null-space weight n . lambda of each point's 4 rays (no force effect) [1/N^2]
   double orientation = 2.0e2;  ///< quaternion toward upright with the plan's heading [-]
   double com_xy = 5.0;         ///< weak CoM x-y reference: mid-point of the feet references [1/m^2]
@@ -30,17 +29,17 @@ struct MpcWeights {
 
 /// Ipopt options and the receding-horizon policy.
 struct MpcSolverOptions {
-  int max_iter_warm = 30;           ///< iteration cap of a warm-started solve (real time: the budget cuts first)
-  int max_iter_cold = 100;          ///< iteration cap of a cold solve
-  double tol = 1e-3;                ///< Ipopt `tol` (scaled NLP error)
-  double acceptable_tol = 1e-2;     ///< Ipopt `acceptable_tol`
-  int acceptable_iter = 1;          ///< Ipopt `acceptable_iter` (consecutive acceptable iterates to stop)
-  double constr_viol_tol = 1e-4;    ///< Ipopt `constr_viol_tol` (dynamics defects) [m, rad, m/s]
+  int max_iter_warm = 30;         ///< iteration cap of a warm-started solve (real time: the budget cuts first)
+  int max_iter_cold = 100;        ///< iteration cap of a cold solve
+  double tol = 1e-3;              ///< Ipopt `tol` (scaled NLP error)
+  double acceptable_tol = 1e-2;   ///< Ipopt `acceptable_tol`
+  int acceptable_iter = 1;        ///< Ipopt `acceptable_iter` (consecutive acceptable iterates to stop)
+  double constr_viol_tol = 1e-4;  ///< Ipopt `constr_viol_tol` (dynamics defects) [m, rad, m/s]
   /// Ipopt `acceptable_constr_viol_tol`; also the dynamics defect up to which an iterate stopped by a cap or budget
   /// is published (1 cm, 1 cm/s, 0.01 rad/s: fine for a plan replaced a few tens of ms later).
   double acceptable_constr_viol_tol = 1e-2;
-  double mu_init_warm = 1e-3;       ///< Ipopt `mu_init` for warm starts (1e-4 stalls after pushes, FORMULATION.md)
-  double bound_push_warm = 1e-6;    ///< warm_start_bound_push / _frac / slack_bound_push / mult_bound_push
+  double mu_init_warm = 1e-3;     ///< Ipopt `mu_init` for warm starts (1e-4 stalls after pushes, FORMULATION.md)
+  double bound_push_warm = 1e-6;  ///< warm_start_bound_push / _frac / slack_bound_push / mult_bound_push
   /// Wall-clock budget per solve, checked by Ipopt once per iteration (intermediate callback) [s]. <= 0 disables
   /// (lockstep simulation: only the iteration caps bound the solve, which keeps it deterministic).
   double time_budget_s = 0.05;
@@ -50,10 +49,10 @@ struct MpcSolverOptions {
   double late_after_s = 0.075;
   /// Budgets of a cold solve (start-up, or after K failures): it needs several times the warm iterations, and a
   /// late cold plan is still the best one available (it is time-stamped; the RT loop evaluates it at its own time).
-  double time_budget_cold_s = 0.4;   ///< [s], <= 0 disables
-  double max_cpu_time_cold_s = 0.5;  ///< [s], <= 0 disables
+  double time_budget_cold_s = 0.4;    ///< [s], <= 0 disables
+  double max_cpu_time_cold_s = 0.5;   ///< [s], <= 0 disables
   int cold_start_after_failures = 3;  ///< K: consecutive failures after which the next solve starts cold
-  double max_warm_shift_s = 0.6;    ///< an older previous solution is not used as warm start [s]
+  double max_warm_shift_s = 0.6;      ///< an older previous solution is not used as warm start [s]
   std::string linear_solver = "mumps";
   // MUMPS (see FORMULATION.md for the measurements behind these defaults).
   int mumps_pivot_order = 0;        ///< ICNTL(7): 0 AMD, 2 AMF, 3 SCOTCH, 4 PORD, 5 METIS, 6 QAMD, 7 auto

@@ -12,13 +12,13 @@ namespace strider::mpc {
 
 /// Measured SRBD state, paper eq. 9-12 with the rigid foot of eq. 19 (one sole centre per foot). POD.
 struct SrbdState {
-  double t = 0.0;                                       ///< time of the measurement [s]
-  core::Vec3 r = core::Vec3::Zero();                    ///< CoM position, world W [m]
+  double t = 0.0;                                         ///< time of the measurement [s]
+  core::Vec3 r = core::Vec3::Zero();                      ///< CoM position, world W [m]
   Eigen::Vector4d quat_WB = Eigen::Vector4d(0, 0, 0, 1);  ///< base (torso) orientation (x y z w), unit
-  core::Vec3 rd = core::Vec3::Zero();                   ///< CoM velocity, W [m/s]
-  core::Vec3 w_W = core::Vec3::Zero();                  ///< base angular velocity expressed in W [rad/s]
-  std::array<core::Vec3, core::kNumFeet> p_foot{};      ///< sole centres p_WS, W [m]
-  std::array<core::Vec3, core::kNumFeet> pd_foot{};     ///< sole velocities, W [m/s]
+  core::Vec3 rd = core::Vec3::Zero();                     ///< CoM velocity, W [m/s]
+  core::Vec3 w_W = core::Vec3::Zero();                    ///< base angular velocity expressed in W [rad/s]
+  std::array<core::Vec3, core::kNumFeet> p_foot{};        ///< sole centres p_WS, W [m]
+  std::array<core::Vec3, core::kNumFeet> pd_foot{};       ///< sole velocities, W [m/s]
 };
 
 /// Snapshot submitted by the RT loop to the MPC worker (copied through a triple buffer). POD.

@@ -6,7 +6,6 @@
 #include <IpIpoptData.hpp>
 #include <IpTNLP.hpp>
 #include <IpTimingStatistics.hpp>
-
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -32,9 +31,7 @@ using P = SrbdProblem;
 using Ipopt::Index;
 using Ipopt::Number;
 
-double MsSince(Clock::time_point t0) {
-  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
-}
+double MsSince(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
 
 // Accumulates the wall time of one callback.
 class EvalTimer {
@@ -173,7 +170,8 @@ class SrbdTnlp final : public Ipopt::TNLP {
 };
 
 void SetOption(Ipopt::OptionsList& o, const std::string& name, const std::string& value) {
-  if (!o.SetStringValue(name, value)) throw core::ConfigError("mpc config: Ipopt rejected option " + name + "=" + value);
+  if (!o.SetStringValue(name, value))
+    throw core::ConfigError("mpc config: Ipopt rejected option " + name + "=" + value);
 }
 void SetOption(Ipopt::OptionsList& o, const std::string& name, double value) {
   if (!o.SetNumericValue(name, value)) {
@@ -230,7 +228,8 @@ struct MpcSolver::Impl {
       P::SlotParams& sp = pr.slot[static_cast<std::size_t>(s)];
       if (!sp.used || sp.fixed) continue;
       for (int t = 0; t < P::kSlots && plan_seq == prev_plan_seq; ++t) {
-        if (prev_slot_contact[static_cast<std::size_t>(t)] == sp.contact) sp.value = prev_slot_value[static_cast<std::size_t>(t)];
+        if (prev_slot_contact[static_cast<std::size_t>(t)] == sp.contact)
+          sp.value = prev_slot_value[static_cast<std::size_t>(t)];
       }
       for (int a = 0; a < 3; ++a) init.x[static_cast<std::size_t>(P::F(s) + a)] = sp.value[a];
     }
@@ -261,7 +260,8 @@ struct MpcSolver::Impl {
     out->t_solution = s.t;
     out->consecutive_failures = 0;
     // Footholds per contact: the plan's p_WS, the measured sole for the contacts the feet stand on, the solution's.
-    for (int c = 0; c < in.plan.count; ++c) foothold[static_cast<std::size_t>(c)] = in.plan.contact[static_cast<std::size_t>(c)].p_WS;
+    for (int c = 0; c < in.plan.count; ++c)
+      foothold[static_cast<std::size_t>(c)] = in.plan.contact[static_cast<std::size_t>(c)].p_WS;
     for (int i = 0; i < core::kNumFeet; ++i) {
       const int c = ActiveContact(in.plan, i, s.t);
       if (c >= 0) foothold[static_cast<std::size_t>(c)] = s.p_foot[static_cast<std::size_t>(i)];
@@ -455,12 +455,22 @@ Status MpcSolver::Solve(const MpcInput& in, MpcPlan* out) {
   Status status = Status::kSolverFailure;
   switch (rs) {
     case Ipopt::Solve_Succeeded:
-    case Ipopt::Solved_To_Acceptable_Level: status = Status::kOk; break;
-    case Ipopt::Maximum_Iterations_Exceeded: status = usable ? Status::kIterationLimit : Status::kSolverFailure; break;
+    case Ipopt::Solved_To_Acceptable_Level:
+      status = Status::kOk;
+      break;
+    case Ipopt::Maximum_Iterations_Exceeded:
+      status = usable ? Status::kIterationLimit : Status::kSolverFailure;
+      break;
     case Ipopt::Maximum_CpuTime_Exceeded:
-    case Ipopt::User_Requested_Stop: status = usable ? Status::kIterationLimit : Status::kTimeout; break;
-    case Ipopt::Infeasible_Problem_Detected: status = Status::kInfeasible; break;
-    default: status = Status::kSolverFailure; break;
+    case Ipopt::User_Requested_Stop:
+      status = usable ? Status::kIterationLimit : Status::kTimeout;
+      break;
+    case Ipopt::Infeasible_Problem_Detected:
+      status = Status::kInfeasible;
+      break;
+    default:
+      status = Status::kSolverFailure;
+      break;
   }
   if (forced) status = Status::kTimeout;  // fault injection: a timeout whatever Ipopt made of the 1e-9 s limit
   if (!m.tnlp->finalized() && (status == Status::kOk || status == Status::kIterationLimit)) {

@@ -15,13 +15,13 @@ namespace strider::mpc {
 
 /// Where the time of one Ipopt run went (wall clock) [ms].
 struct MpcSolveTiming {
-  double total_ms = 0.0;      ///< the Ipopt call, as seen by the caller
-  double eval_ms = 0.0;       ///< our callbacks: objective, gradient, constraints, Jacobian, Hessian
-  double symbolic_ms = 0.0;   ///< linear solver symbolic analysis (MUMPS job 1: ordering, once per solve)
-  double factor_ms = 0.0;     ///< numeric factorisations (Ipopt 3.11 does not time MUMPS job 2: this is the
-                              ///< augmented-system total minus symbolic and backsolve)
-  double backsolve_ms = 0.0;  ///< triangular solves (MUMPS job 3)
-  double linear_total_ms = 0.0;  ///< Ipopt's augmented-system solver, all of the above plus its own bookkeeping
+  double total_ms = 0.0;           ///< the Ipopt call, as seen by the caller
+  double eval_ms = 0.0;            ///< our callbacks: objective, gradient, constraints, Jacobian, Hessian
+  double symbolic_ms = 0.0;        ///< linear solver symbolic analysis (MUMPS job 1: ordering, once per solve)
+  double factor_ms = 0.0;          ///< numeric factorisations (Ipopt 3.11 does not time MUMPS job 2: this is the
+                                   ///< augmented-system total minus symbolic and backsolve)
+  double backsolve_ms = 0.0;       ///< triangular solves (MUMPS job 3)
+  double linear_total_ms = 0.0;    ///< Ipopt's augmented-system solver, all of the above plus its own bookkeeping
   int regularized_iterations = 0;  ///< iterations that needed an inertia correction (Hessian regularisation)
 };
 
@@ -37,12 +37,12 @@ struct MpcSolverStats {
   std::uint32_t consecutive_failures = 0;
   // Last Ipopt run.
   core::Status last_status = core::Status::kNotInitialised;
-  int last_ipopt_status = 0;         ///< Ipopt::ApplicationReturnStatus
+  int last_ipopt_status = 0;  ///< Ipopt::ApplicationReturnStatus
   int last_iterations = 0;
   bool last_warm = false;
   double last_constraint_violation = 0.0;  ///< unscaled max-norm of the dynamics defects at the returned point
-  int last_free_variables = 0;       ///< variables left after Ipopt removes the fixed ones
-  int last_kkt_dimension = 0;        ///< free variables + rows (all rows are equalities)
+  int last_free_variables = 0;             ///< variables left after Ipopt removes the fixed ones
+  int last_kkt_dimension = 0;              ///< free variables + rows (all rows are equalities)
   MpcSolveTiming last_timing;
 };
 

@@ -33,7 +33,7 @@ struct MpcWorkerStats {
   std::uint64_t failures = 0;        ///< failed or late solves (fallback plan published)
   std::uint64_t invalid_inputs = 0;  ///< snapshots rejected before Ipopt
   std::uint64_t cold_starts = 0;
-  std::uint64_t exceptions = 0;      ///< exceptions caught at the thread boundary (none expected)
+  std::uint64_t exceptions = 0;  ///< exceptions caught at the thread boundary (none expected)
 };
 
 class MpcWorker {

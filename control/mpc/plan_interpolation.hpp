@@ -19,17 +19,17 @@ enum class ForceInterpolation : std::uint8_t {
 
 /// The plan at one time instant. World frame unless stated.
 struct PlanSample {
-  double t = 0.0;                                     ///< [s]
-  core::Vec3 r = core::Vec3::Zero();                  ///< CoM position [m]
-  core::Vec3 rd = core::Vec3::Zero();                 ///< CoM velocity [m/s]
-  core::Vec3 rdd = core::Vec3::Zero();                ///< CoM acceleration [m/s^2]
+  double t = 0.0;                                         ///< [s]
+  core::Vec3 r = core::Vec3::Zero();                      ///< CoM position [m]
+  core::Vec3 rd = core::Vec3::Zero();                     ///< CoM velocity [m/s]
+  core::Vec3 rdd = core::Vec3::Zero();                    ///< CoM acceleration [m/s^2]
   Eigen::Vector4d quat_WB = Eigen::Vector4d(0, 0, 0, 1);  ///< base orientation (x y z w)
-  core::Vec3 w_W = core::Vec3::Zero();                ///< base angular velocity, W [rad/s]
-  std::array<core::Vec3, core::kNumFeet> p_foot{};    ///< sole centres [m]
-  std::array<core::Vec3, core::kNumFeet> pd_foot{};   ///< [m/s]
-  std::array<core::Vec3, core::kNumFeet> pdd_foot{};  ///< [m/s^2]
+  core::Vec3 w_W = core::Vec3::Zero();                    ///< base angular velocity, W [rad/s]
+  std::array<core::Vec3, core::kNumFeet> p_foot{};        ///< sole centres [m]
+  std::array<core::Vec3, core::kNumFeet> pd_foot{};       ///< [m/s]
+  std::array<core::Vec3, core::kNumFeet> pdd_foot{};      ///< [m/s^2]
   std::array<std::array<core::Vec3, core::kMpcPointsPerFoot>, core::kNumFeet> force{};  ///< line-contact forces [N]
-  std::array<bool, core::kNumFeet> stance{};          ///< planned contact state of the interval containing t
+  std::array<bool, core::kNumFeet> stance{};  ///< planned contact state of the interval containing t
 };
 
 /// Evaluates `plan` at time t. With interval k = [t0 + k dt, t0 + (k+1) dt) and tau = t - t0 - k dt: the CoM velocity

@@ -38,7 +38,7 @@ inline Mat3 RotHom(const Quat4& q) {
   const double x = q[0], y = q[1], z = q[2], w = q[3];
   Mat3 r;
   r << w * w + x * x - y * y - z * z, 2 * (x * y - w * z), 2 * (x * z + w * y),  //
-      2 * (x * y + w * z), w * w - x * x + y * y - z * z, 2 * (y * z - w * x),    //
+      2 * (x * y + w * z), w * w - x * x + y * y - z * z, 2 * (y * z - w * x),   //
       2 * (x * z - w * y), 2 * (y * z + w * x), w * w - x * x - y * y + z * z;
   return r;
 }
@@ -48,20 +48,29 @@ inline Mat3 RotHomDeriv(const Quat4& q, int c) {
   const double x = q[0], y = q[1], z = q[2], w = q[3];
   Mat3 d;
   switch (c) {
-    case 0: d << x, y, z, y, -x, -w, z, w, -x; break;
-    case 1: d << -y, x, w, x, y, z, -w, z, -y; break;
-    case 2: d << -z, -w, x, w, -z, y, x, y, z; break;
-    default: d << w, -z, y, z, w, -x, -y, x, w; break;
+    case 0:
+      d << x, y, z, y, -x, -w, z, w, -x;
+      break;
+    case 1:
+      d << -y, x, w, x, y, z, -w, z, -y;
+      break;
+    case 2:
+      d << -z, -w, x, w, -z, y, x, y, z;
+      break;
+    default:
+      d << w, -z, y, z, w, -x, -y, x, w;
+      break;
   }
   return 2.0 * d;
 }
 
-// Unit increment h(u) = (u, 1) / sqrt(1 + |u|^2), u = (dt/2) w_B: the rotation by 2 atan(|w| dt / 2) about w
-// (a Cayley map; it differs from exp(w dt / 2) by O((|w| dt)^3) and has |h| = 1 exactly, so q (x) h keeps |q|).
+// Unit increment h(u) = (u, 1) / sqrt(1 + |u|^2), u = (dt/2) w (w in W, so q_next = h (x) q): the rotation by
+// 2 atan(|w| dt / 2) about w (a Cayley map; it differs from exp(w dt / 2) by O((|w| dt)^3) and has |h| = 1 exactly,
+// so h (x) q keeps |q|).
 struct Increment {
-  Quat4 h;                       // h(u)
+  Quat4 h;                         // h(u)
   Eigen::Matrix<double, 4, 3> dh;  // dh/du
-  std::array<Mat3, 4> d2h;       // d2h_c / du du (symmetric)
+  std::array<Mat3, 4> d2h;         // d2h_c / du du (symmetric)
 };
 
 inline void EvalIncrement(const Vec3& u, bool second, Increment* out) {

@@ -172,8 +172,8 @@ void SrbdProblem::Bounds(double* x_l, double* x_u) const noexcept {
     for (int i = 0; i < kFeet; ++i) {
       for (int l = 0; l < kLamPerFoot; ++l) {
         const int v = U(k) + kLamPerFoot * i + l;
-        x_l[v] = 0.0;                                 // eq. 17: inside the pyramid
-        x_u[v] = ip.stance[Z(i)] ? kInf : 0.0;        // eq. 18: no force while swinging
+        x_l[v] = 0.0;                           // eq. 17: inside the pyramid
+        x_u[v] = ip.stance[Z(i)] ? kInf : 0.0;  // eq. 18: no force while swinging
       }
     }
   }
@@ -415,7 +415,8 @@ void SrbdProblem::EmitBodyHessian(const double* x, double sigma, const double* m
                 if (l2 > l1) continue;
                 const Vec3 e2 = ip.ray_W[Z(i2)].col(r2);
                 double h = 2 * w.com_acc * e1.dot(e2) / (m * m);
-                if (i1 == i2 && j1 == j2) h += 2 * w.force * e1.dot(e2) + 2 * w.ray_reg * kNullRay[Z(r1)] * kNullRay[Z(r2)];
+                if (i1 == i2 && j1 == j2)
+                  h += 2 * w.force * e1.dot(e2) + 2 * w.ray_reg * kNullRay[Z(r1)] * kNullRay[Z(r2)];
                 s.Add(cu + l1, cu + l2, sigma * h);
               }
             }
@@ -521,8 +522,7 @@ void SrbdProblem::HessianStructure(int* rows, int* cols) const noexcept {
   std::copy(hess_slot_cols_.begin(), hess_slot_cols_.begin() + hess_slot_n_, cols + nb);
 }
 
-void SrbdProblem::HessianValues(const double* x, double obj_factor, const double* mult,
-                                double* values) const noexcept {
+void SrbdProblem::HessianValues(const double* x, double obj_factor, const double* mult, double* values) const noexcept {
   std::fill(values, values + hess_rows_.size(), 0.0);
   ValueSink s{hess_slot_.data(), values};
   EmitBodyHessian(x, obj_factor, mult, s);

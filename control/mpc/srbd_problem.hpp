@@ -47,8 +47,8 @@ class SrbdProblem {
   // Offsets inside a node state / an interval input.
   static constexpr int kR = 0, kQ = 3, kV = 7, kW = 10;
 
-  static constexpr int X(int k) { return k * kStride; }        ///< first variable of node k
-  static constexpr int U(int k) { return k * kStride + kNx; }  ///< first variable (ray weight) of interval k
+  static constexpr int X(int k) { return k * kStride; }           ///< first variable of node k
+  static constexpr int U(int k) { return k * kStride + kNx; }     ///< first variable (ray weight) of interval k
   static constexpr int F(int s) { return kNumBodyVars + 3 * s; }  ///< first variable of foothold slot s
   static constexpr int Lam(int i, int j, int r) { return kLamPerFoot * i + kRays * j + r; }
 
@@ -56,12 +56,12 @@ class SrbdProblem {
 
   /// Schedule-dependent data of one interval.
   struct IntervalParams {
-    std::array<bool, core::kNumFeet> stance{};  ///< foot may push over this interval (else eq. 18)
+    std::array<bool, core::kNumFeet> stance{};       ///< foot may push over this interval (else eq. 18)
     std::array<int, core::kNumFeet> slot{{-1, -1}};  ///< foothold slot of the foot's contact (stance only)
-    std::array<Rays, core::kNumFeet> ray_W{};   ///< columns: edges (+-mu, +-mu, 1) of the pyramid, rotated by the yaw
+    std::array<Rays, core::kNumFeet> ray_W{};  ///< columns: edges (+-mu, +-mu, 1) of the pyramid, rotated by the yaw
     /// Line-contact point offsets D_ij from the sole centre, W [m] (rigid foot, eq. 19).
     std::array<std::array<core::Vec3, core::kMpcPointsPerFoot>, core::kNumFeet> offset_W{};
-    core::Mat3 inertia_W = core::Mat3::Identity();      ///< I of eq. 8 in W (plan heading) [kg m^2]
+    core::Mat3 inertia_W = core::Mat3::Identity();  ///< I of eq. 8 in W (plan heading) [kg m^2]
     core::Mat3 inertia_W_inv = core::Mat3::Identity();
   };
   /// References of one node.
@@ -72,13 +72,13 @@ class SrbdProblem {
   };
   /// One foothold slot: a contact of the plan that is in stance somewhere in the horizon.
   struct SlotParams {
-    bool used = false;     ///< unused slots are fixed (removed by Ipopt)
-    bool fixed = false;    ///< the foot is already on it (or about to be): value = measured
-    int contact = -1;      ///< index into ContactPlan::contact
+    bool used = false;   ///< unused slots are fixed (removed by Ipopt)
+    bool fixed = false;  ///< the foot is already on it (or about to be): value = measured
+    int contact = -1;    ///< index into ContactPlan::contact
     int foot = 0;
     core::Vec3 value = core::Vec3::Zero();  ///< fixed value, or the initial guess [m]
     core::Vec3 ref = core::Vec3::Zero();    ///< the plan's p_WS (eq. 15 reference) [m]
-    double nodes = 0.0;    ///< number of nodes 1..N in stance on this contact (eq. 15 is summed over nodes), >= 1
+    double nodes = 0.0;  ///< number of nodes 1..N in stance on this contact (eq. 15 is summed over nodes), >= 1
   };
   struct Params {
     std::array<double, kNx> x0{};  ///< measured body state in the node layout (w in W)

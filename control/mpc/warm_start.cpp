@@ -108,7 +108,8 @@ void ColdIterate(const P::Params& params, const MpcConfig& config, Iterate* it) 
         uk[P::kLamPerFoot * i + l] = ip.stance[static_cast<std::size_t>(i)] ? share : 0.0;
   }
   for (int sl = 0; sl < P::kSlots; ++sl)
-    for (int a = 0; a < 3; ++a) it->x[static_cast<std::size_t>(P::F(sl) + a)] = params.slot[static_cast<std::size_t>(sl)].value[a];
+    for (int a = 0; a < 3; ++a)
+      it->x[static_cast<std::size_t>(P::F(sl) + a)] = params.slot[static_cast<std::size_t>(sl)].value[a];
 }
 
 void AdaptIterate(const MpcConfig& config, double mu, P::Params* params, Iterate* it) noexcept {

@@ -27,29 +27,49 @@ int main(int argc, char** argv) {
   for (int a = 1; a < argc; ++a) {
     const std::string s = argv[a];
     auto next = [&] { return a + 1 < argc ? std::atof(argv[++a]) : 0.0; };
-    if (s == "--push") push = true;
-    else if (s == "--deterministic") deterministic = true;
-    else if (s == "--timing") timing = true;
-    else if (s == "--linear-forces") opt.force_mode = ForceInterpolation::kLinear;
-    else if (s == "--period") opt.replan_period = next();
-    else if (s == "--latency") opt.latency = next();
-    else if (s == "--order") cfg.solver.mumps_pivot_order = static_cast<int>(next());
-    else if (s == "--max-iter") cfg.solver.max_iter_warm = static_cast<int>(next());
-    else if (s == "--tol") cfg.solver.tol = next();
-    else if (s == "--acc-tol") cfg.solver.acceptable_tol = next();
-    else if (s == "--mu-init") cfg.solver.mu_init_warm = next();
-    else if (s == "--repeat") repeat = static_cast<int>(next());
-    else if (s == "--duration") opt.duration = next();
-    else if (s == "--ray-reg") cfg.weights.ray_reg = next();
-    else if (s == "--w-force") cfg.weights.force = next();
+    if (s == "--push")
+      push = true;
+    else if (s == "--deterministic")
+      deterministic = true;
+    else if (s == "--timing")
+      timing = true;
+    else if (s == "--linear-forces")
+      opt.force_mode = ForceInterpolation::kLinear;
+    else if (s == "--period")
+      opt.replan_period = next();
+    else if (s == "--latency")
+      opt.latency = next();
+    else if (s == "--order")
+      cfg.solver.mumps_pivot_order = static_cast<int>(next());
+    else if (s == "--max-iter")
+      cfg.solver.max_iter_warm = static_cast<int>(next());
+    else if (s == "--tol")
+      cfg.solver.tol = next();
+    else if (s == "--acc-tol")
+      cfg.solver.acceptable_tol = next();
+    else if (s == "--mu-init")
+      cfg.solver.mu_init_warm = next();
+    else if (s == "--repeat")
+      repeat = static_cast<int>(next());
+    else if (s == "--duration")
+      opt.duration = next();
+    else if (s == "--ray-reg")
+      cfg.weights.ray_reg = next();
+    else if (s == "--w-force")
+      cfg.weights.force = next();
+    else if (s == "--w-orient")
+      cfg.weights.orientation = next();
+    else if (s == "--w-comxy")
+      cfg.weights.com_xy = next();
+    else if (s == "--w-footxy")
+      cfg.weights.foot_xy = next();
     else if (s == "--mallopt") {
       // What the firmware's RT set-up would do: keep freed heap memory (no trimming, no mmap for big blocks), so the
       // solver's per-solve allocations stop faulting fresh pages in.
       mallopt(M_MMAP_THRESHOLD, 256 << 20);
       mallopt(M_TRIM_THRESHOLD, 512 << 20);
       mallopt(M_TOP_PAD, 64 << 20);
-    }
-    else if (s == "--int" && a + 2 < argc) {
+    } else if (s == "--int" && a + 2 < argc) {
       cfg.solver.integer_options.emplace_back(argv[a + 1], std::atoi(argv[a + 2]));
       a += 2;
     } else if (s == "--num" && a + 2 < argc) {
@@ -58,8 +78,7 @@ int main(int argc, char** argv) {
     } else if (s == "--str" && a + 2 < argc) {
       cfg.solver.string_options.emplace_back(argv[a + 1], argv[a + 2]);
       a += 2;
-    }
-    else {
+    } else {
       std::fprintf(stderr, "unknown flag %s\n", s.c_str());
       return 2;
     }
@@ -111,8 +130,8 @@ int main(int argc, char** argv) {
     double sum = 0;
     for (double x : v) sum += x;
     std::printf("%-22s mean %7.2f  p50 %7.2f  p90 %7.2f  p99 %7.2f  max %7.2f\n", name,
-                v.empty() ? 0.0 : sum / static_cast<double>(v.size()), test::Percentile(v, 50),
-                test::Percentile(v, 90), test::Percentile(v, 99), test::Percentile(v, 100));
+                v.empty() ? 0.0 : sum / static_cast<double>(v.size()), test::Percentile(v, 50), test::Percentile(v, 90),
+                test::Percentile(v, 99), test::Percentile(v, 100));
   };
   std::printf("warm solves: %zu, KKT dimension %d..%d\n", all_ms.size(), kkt_min, kkt_max);
   row("solve wall [ms]", all_ms);
@@ -123,6 +142,19 @@ int main(int argc, char** argv) {
   row("MUMPS symbolic [ms]", sym);
   row("MUMPS factor [ms]", fac);
   row("MUMPS backsolve [ms]", back);
+  {
+    // Least squares cpu = a + b * iterations: the per-solve fixed cost and the cost of one iteration.
+    double n = 0, sx = 0, sy = 0, sxx = 0, sxy = 0;
+    for (std::size_t i = 0; i < all_cpu.size(); ++i) {
+      n += 1;
+      sx += all_it[i];
+      sy += all_cpu[i];
+      sxx += all_it[i] * all_it[i];
+      sxy += all_it[i] * all_cpu[i];
+    }
+    const double b = (n * sxy - sx * sy) / std::max(1e-12, n * sxx - sx * sx);
+    std::printf("thread CPU ~ %.2f ms per solve + %.2f ms per iteration (least squares)\n", (sy - b * sx) / n, b);
+  }
   std::printf("iterations histogram:");
   for (const auto& [k, n] : iters) std::printf(" %d:%d", k, n);
   std::printf("\nstatus:");

@@ -49,7 +49,7 @@ TEST(MpcSolverTest, StandingSolutionCarriesTheWeightAndHoldsTheHeight) {
     for (const auto& foot : n.force)
       for (const auto& p : foot) {
         f += p;
-        EXPECT_GE(p.z(), -1e-6);                                       // unilateral
+        EXPECT_GE(p.z(), -1e-6);                                                      // unilateral
         EXPECT_LE(std::hypot(p.x(), p.y()), std::sqrt(2.0) * cfg.mu * p.z() + 1e-6);  // inside the pyramid
       }
     // The last interval's force hardly moves any node cost (terminal effect): looser there.
@@ -88,8 +88,8 @@ std::string RunIpoptChecker(const std::string& test, int first_index, double tol
   cfg.solver.string_options = {{"derivative_test", test}, {"output_file", log}};
   cfg.solver.integer_options = {{"file_print_level", 5}, {"derivative_test_first_index", first_index}};
   // One-sided differences: step h gives an error h f'' / 2 (f'' up to ~3e4 for the foot_z term), roundoff ~1e-16 f / h.
-  cfg.solver.numeric_options = {{"derivative_test_tol", tol}, {"derivative_test_perturbation", 1e-8},
-                                {"point_perturbation_radius", 0.05}};
+  cfg.solver.numeric_options = {
+      {"derivative_test_tol", tol}, {"derivative_test_perturbation", 1e-8}, {"point_perturbation_radius", 0.05}};
   cfg.solver.max_iter_cold = 0;
   MpcSolver checker;
   EXPECT_EQ(checker.Init(cfg), Status::kOk);
@@ -219,8 +219,10 @@ TEST(MpcSolverTest, FailedSolveKeepsThePreviousPlanShiftedAndKFailuresColdStart)
     ShiftPlan(good, s.t, &expect);
     for (int k = 0; k < core::kMpcNodes; ++k) {
       EXPECT_LT((out.node[static_cast<std::size_t>(k)].r - expect.node[static_cast<std::size_t>(k)].r).norm(), 1e-12);
-      EXPECT_LT((out.node[static_cast<std::size_t>(k)].force[0][0] - expect.node[static_cast<std::size_t>(k)].force[0][0]).norm(),
-                1e-12);
+      EXPECT_LT(
+          (out.node[static_cast<std::size_t>(k)].force[0][0] - expect.node[static_cast<std::size_t>(k)].force[0][0])
+              .norm(),
+          1e-12);
     }
   }
   EXPECT_EQ(solver.stats().failures, 3u);

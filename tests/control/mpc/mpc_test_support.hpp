@@ -11,13 +11,12 @@
 
 namespace strider::mpc::test {
 
-/// Forward walk (DESIGN.md §6 scenario semantics): initial stance L0 at (0, +w/2), R0 at (0, -w/2); footstep n = 1..steps
-/// alternates L, R, L, ... at x = n * step_length (so each foot advances 2 step lengths per stride, the first one
-/// step); the swing of step n lifts off at t_start + (n-1) step_time and lands swing_time later; one closing step
-/// brings the trailing foot beside the last one. Contacts sorted by touchdown.
-inline core::ContactPlan MakeWalkPlan(int steps, double step_length = 0.2, double width = 0.2,
-                                      double step_time = 0.75, double swing_time = 0.6, double t_start = 0.5,
-                                      double swing_height = 0.08) {
+/// Forward walk (DESIGN.md §6 scenario semantics): initial stance L0 at (0, +w/2), R0 at (0, -w/2); footstep n
+/// = 1..steps alternates L, R, L, ... at x = n * step_length (so each foot advances 2 step lengths per stride, the
+/// first one step); the swing of step n lifts off at t_start + (n-1) step_time and lands swing_time later; one closing
+/// step brings the trailing foot beside the last one. Contacts sorted by touchdown.
+inline core::ContactPlan MakeWalkPlan(int steps, double step_length = 0.2, double width = 0.2, double step_time = 0.75,
+                                      double swing_time = 0.6, double t_start = 0.5, double swing_height = 0.08) {
   core::ContactPlan plan;
   plan.seq = 1;
   plan.swing_height = swing_height;

@@ -126,7 +126,8 @@ TEST(PlanInterpolationTest, ShiftPlanResamplesOnTheNewGrid) {
     EXPECT_LT((shifted.node[static_cast<std::size_t>(k)].r - plan.node[static_cast<std::size_t>(k + 2)].r).norm(),
               1e-9);
     if (k + 2 < core::kMpcIntervals) {
-      EXPECT_EQ(shifted.node[static_cast<std::size_t>(k)].force[0][0], plan.node[static_cast<std::size_t>(k + 2)].force[0][0]);
+      EXPECT_EQ(shifted.node[static_cast<std::size_t>(k)].force[0][0],
+                plan.node[static_cast<std::size_t>(k + 2)].force[0][0]);
       EXPECT_EQ(shifted.node[static_cast<std::size_t>(k)].stance, plan.node[static_cast<std::size_t>(k + 2)].stance);
     }
   }

@@ -130,21 +130,21 @@ class SrbdPlant {
 
 /// A push on the CoM triggered when the CoM first passes x_trigger (paper Fig. 3).
 struct Push {
-  double x_trigger = 0.0;  ///< [m]
+  double x_trigger = 0.0;                     ///< [m]
   core::Vec3 force = core::Vec3(97.5, 0, 0);  ///< [N], world
-  double duration = 0.1;   ///< [s]
-  double t_applied = -1.0;  ///< filled in: when it started
+  double duration = 0.1;                      ///< [s]
+  double t_applied = -1.0;                    ///< filled in: when it started
 };
 
 struct ClosedLoopOptions {
-  double duration = 10.0;     ///< [s]
-  double plant_dt = 0.001;    ///< 1 kHz
+  double duration = 10.0;       ///< [s]
+  double plant_dt = 0.001;      ///< 1 kHz
   double replan_period = 0.05;  ///< a solve every ... [s] (sim time)
-  double latency = 0.05;      ///< a plan is applied this long after its state was taken (one solve budget) [s]
+  double latency = 0.05;        ///< a plan is applied this long after its state was taken (one solve budget) [s]
   ForceInterpolation force_mode = ForceInterpolation::kZeroOrderHold;
   std::vector<Push> pushes;
-  int fail_at_solve = -1;     ///< fault injection: starting at this solve index ...
-  int fail_count = 0;         ///< ... this many Ipopt runs time out
+  int fail_at_solve = -1;  ///< fault injection: starting at this solve index ...
+  int fail_count = 0;      ///< ... this many Ipopt runs time out
 };
 
 struct ClosedLoopResult {
@@ -162,7 +162,7 @@ struct ClosedLoopResult {
   std::vector<bool> warm;
   std::vector<MpcSolveTiming> timing;
   std::vector<int> kkt_dimension;
-  std::vector<double> com_x;  ///< CoM x at each solve
+  std::vector<double> com_x;         ///< CoM x at each solve
   std::vector<core::MpcPlan> plans;  ///< kept only when record_plans
   std::vector<MpcInput> inputs;      ///< kept only when record_inputs (benchmark replay)
 };
@@ -244,8 +244,8 @@ inline ClosedLoopResult RunClosedLoop(MpcSolver& solver, const core::ContactPlan
 inline double Percentile(std::vector<double> v, double p) {
   if (v.empty()) return 0.0;
   std::sort(v.begin(), v.end());
-  const auto idx = static_cast<std::size_t>(std::clamp(std::ceil(p / 100.0 * static_cast<double>(v.size())) - 1.0,
-                                                       0.0, static_cast<double>(v.size() - 1)));
+  const auto idx = static_cast<std::size_t>(
+      std::clamp(std::ceil(p / 100.0 * static_cast<double>(v.size())) - 1.0, 0.0, static_cast<double>(v.size() - 1)));
   return v[idx];
 }
 

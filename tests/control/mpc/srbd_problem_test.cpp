@@ -134,7 +134,8 @@ TEST_P(SrbdProblemTest, JacobianMatchesFiniteDifferences) {
     xm[static_cast<std::size_t>(v)] -= h;
     prob.Constraints(xp.data(), gp.data());
     prob.Constraints(xm.data(), gm.data());
-    for (int r = 0; r < kM; ++r) fd(r, v) = (gp[static_cast<std::size_t>(r)] - gm[static_cast<std::size_t>(r)]) / (2 * h);
+    for (int r = 0; r < kM; ++r)
+      fd(r, v) = (gp[static_cast<std::size_t>(r)] - gm[static_cast<std::size_t>(r)]) / (2 * h);
   }
   EXPECT_LT(RelErr(J, fd), 1e-6);
   // The pattern covers every nonzero of the true Jacobian.

@@ -34,12 +34,12 @@ test::ClosedLoopResult RunWalk(const test::ClosedLoopOptions& opt, MpcSolver* so
 
 void PrintDistribution(const char* name, const test::ClosedLoopResult& r) {
   std::vector<double> it(r.iterations.begin(), r.iterations.end());
-  std::printf("[%s] %zu solves: wall p50 %.1f p99 %.1f max %.1f ms | thread CPU p50 %.1f p99 %.1f max %.1f ms | "
-              "iterations p50 %.0f p99 %.0f max %.0f\n",
-              name, r.solve_ms.size(), test::Percentile(r.solve_ms, 50), test::Percentile(r.solve_ms, 99),
-              test::Percentile(r.solve_ms, 100), test::Percentile(r.cpu_ms, 50), test::Percentile(r.cpu_ms, 99),
-              test::Percentile(r.cpu_ms, 100), test::Percentile(it, 50), test::Percentile(it, 99),
-              test::Percentile(it, 100));
+  std::printf(
+      "[%s] %zu solves: wall p50 %.1f p99 %.1f max %.1f ms | thread CPU p50 %.1f p99 %.1f max %.1f ms | "
+      "iterations p50 %.0f p99 %.0f max %.0f\n",
+      name, r.solve_ms.size(), test::Percentile(r.solve_ms, 50), test::Percentile(r.solve_ms, 99),
+      test::Percentile(r.solve_ms, 100), test::Percentile(r.cpu_ms, 50), test::Percentile(r.cpu_ms, 99),
+      test::Percentile(r.cpu_ms, 100), test::Percentile(it, 50), test::Percentile(it, 99), test::Percentile(it, 100));
 }
 
 // Touchdown foothold error of every contact of the walk (x, y) [m]; index = contact index.
@@ -57,7 +57,7 @@ void ExpectWalkCompleted(const test::ClosedLoopResult& r, const Bounds& b) {
   EXPECT_LT(r.max_com_z, b.com_z_max);
   EXPECT_LT(r.max_tilt, b.tilt_max);
   EXPECT_EQ(static_cast<int>(r.touchdowns.size()), Plan().count - 2);  // every footstep taken
-  EXPECT_NEAR(r.final_state.r.x(), 2.0, 0.05);                        // stands over the last footholds
+  EXPECT_NEAR(r.final_state.r.x(), 2.0, 0.05);                         // stands over the last footholds
   EXPECT_NEAR(r.final_state.r.y(), 0.0, 0.05);
   EXPECT_LT(r.final_state.rd.norm(), 0.05);
 }
@@ -109,7 +109,8 @@ TEST(SrbdWalkSimTest, RecoversFromThePushesOfFig3WithLongerSteps) {
   }
   // All footholds stay near the plan, and the last ones are back on it.
   for (int c = 2; c < Plan().count; ++c) EXPECT_LT(e[static_cast<std::size_t>(c)].head<2>().norm(), 0.2) << c;
-  for (int c = Plan().count - 3; c < Plan().count; ++c) EXPECT_LT(e[static_cast<std::size_t>(c)].head<2>().norm(), 0.03) << c;
+  for (int c = Plan().count - 3; c < Plan().count; ++c)
+    EXPECT_LT(e[static_cast<std::size_t>(c)].head<2>().norm(), 0.03) << c;
 }
 
 TEST(SrbdWalkSimTest, RecoversFromForcedSolverFailures) {

@@ -36,14 +36,16 @@ TEST(WarmStartTest, WholeNodeShiftMovesEverythingByThatMany) {
   ShiftIterate(prev, 3.0, 0.075, &out);
   for (int k = 0; k + 3 <= P::kN; ++k) {
     for (int c = 0; c < P::kNx; ++c)
-      EXPECT_NEAR(out.x[static_cast<std::size_t>(P::X(k) + c)], prev.x[static_cast<std::size_t>(P::X(k + 3) + c)], 1e-12);
+      EXPECT_NEAR(out.x[static_cast<std::size_t>(P::X(k) + c)], prev.x[static_cast<std::size_t>(P::X(k + 3) + c)],
+                  1e-12);
     if (k + 3 < P::kN) {
       for (int c = 0; c < P::kNu; ++c) {
         EXPECT_EQ(out.x[static_cast<std::size_t>(P::U(k) + c)], prev.x[static_cast<std::size_t>(P::U(k + 3) + c)]);
         EXPECT_EQ(out.z_l[static_cast<std::size_t>(P::U(k) + c)], prev.z_l[static_cast<std::size_t>(P::U(k + 3) + c)]);
       }
       for (int r = 0; r < P::kNx; ++r)
-        EXPECT_EQ(out.lam[static_cast<std::size_t>(P::kNx * k + r)], prev.lam[static_cast<std::size_t>(P::kNx * (k + 3) + r)]);
+        EXPECT_EQ(out.lam[static_cast<std::size_t>(P::kNx * k + r)],
+                  prev.lam[static_cast<std::size_t>(P::kNx * (k + 3) + r)]);
     }
   }
   // Past the end: the CoM extrapolates with the last velocity, the rest holds; the last inputs repeat.
