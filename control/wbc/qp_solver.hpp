@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
 // Fixed-capacity, allocation-free dense convex QP solver for the whole-body controller: the dual active-set method
-// of Goldfarb & Idnani (1983), with the J = L^-T Q / R factorisation updated by Givens rotations.
+// of Goldfarb & Idnani (1983), with the J = L^-T Q / R factorisation updated by Householder (add) and Givens (drop).
 #pragma once
 
 #include <Eigen/Core>
@@ -142,7 +142,14 @@ struct QpSolution {
 ///   Mathematical Programming 27 (1983) 1-33.
 /// Capacities are compile-time, sizes are runtime (n <= MaxVars, m_eq <= MaxEq, m_in <= MaxIneq). Construction
 /// sizes every buffer; Solve() never allocates, and its time is bounded by config().max_iterations. An object is
-/// large (about 3 * MaxVars^2 doubles): create it at init, not on the RT stack.
+/// large (about 2 * MaxVars^2 doubles): create it at init, not on the RT stack.
+///
+/// Method: H = L L^T once per Solve; the dual iterates keep J = L^-T Q and R with L^-1 N = Q [R; 0] for the
+/// working-set normals N (all constraints row-normalised). Equalities enter first and never leave; a constraint
+/// whose normal is (numerically) in the span of the working set is never added, so duplicated rows, redundant
+/// equalities and degenerate vertices keep R well conditioned. With config().warm_start, the previous working set
+/// is factorised directly and trimmed to dual feasibility before the first step: for a WBC that changes little from
+/// tick to tick this replaces most of the iterations (and their constraint scans) by one pass of factor updates.
 template <int MaxVars, int MaxEq, int MaxIneq>
 class QpSolver {
  public:
@@ -155,8 +162,8 @@ class QpSolver {
   /// Solves `problem`. Returns
   ///  - kOk: `solution` holds the minimiser, multipliers, working set, iterations and objective;
   ///  - kInfeasible: no feasible point (detail says whether the equalities already contradict each other);
-  ///  - kIterationLimit: max_iterations reached; x is the minimiser over the current working set, which is dual
-  ///    feasible but may violate constraints not yet added (not a usable command without a check);
+  ///  - kIterationLimit: max_iterations reached; x is the last iterate of the dual method: dual feasible, but it
+  ///    may violate constraints not yet added (not a usable command without a check);
   ///  - kInvalidInput: sizes, non-finite data, lower > upper, H not symmetric or not positive definite (detail);
   ///  - kSolverFailure: a non-finite value appeared (detail kNumerical).
   /// @param problem  the QP (n vars, m_eq equalities, m_in two-sided rows, optional variable bounds)
@@ -222,7 +229,11 @@ class QpSolver {
   std::array<int, MaxVars> active_id_{};           // working set, in factorisation order
   std::array<std::int8_t, MaxVars> active_sign_{};  // +1: n = a/|a| (lower side, equality); -1: n = -a/|a|
   std::array<double, MaxEq + MaxIneq> inv_norm_{};  // 1/|a| per row of A_eq, A_in (0 for a zero row)
-  std::array<bool, MaxEq + MaxIneq> sparse_{};      // at most n/4 non-zeros in the row
+  // Non-zero pattern of sparse rows: count (-1 for a dense row) and column indices.
+  static constexpr int kMaxSparse = MaxVars / 4 + 1;
+  std::array<std::int16_t, MaxEq + MaxIneq> sparse_count_{};
+  std::array<std::array<std::uint16_t, kMaxSparse>, MaxEq + MaxIneq> sparse_index_{};
+  Index num_sparse_rows_ = 0;
   std::array<State, kMaxCons> state_{};
 
   // Warm start: the previous working set (inequality-type constraints only) and the sizes it refers to.
@@ -312,48 +323,69 @@ Status QpSolver<MaxVars, MaxEq, MaxIneq>::Validate(const Problem& p, QpDetail* d
   return Status::kOk;
 }
 
-// Cholesky H = U^T U (U = L^T upper triangular, one triangular solve U(0:j,0:j)^T u_j = h_j per column), then
-// J = U^-1 = L^-T in place: Goldfarb-Idnani start with an empty working set, Q = I, J = L^-T (paper, Sec. 4).
+// Cholesky H = U^T U (U = L^T upper triangular, column by column: U(0:j,0:j)^T u_j = h_j by contiguous dot
+// products), then J = U^-1 = L^-T in place: Goldfarb-Idnani start with an empty working set, Q = I, J = L^-T (paper,
+// Sec. 4). Eigen's blocked LLT and triangular solves were not faster at these sizes.
 template <int MaxVars, int MaxEq, int MaxIneq>
 bool QpSolver<MaxVars, MaxEq, MaxIneq>::FactorHessian(const Problem& p) noexcept {
   const Index n = n_;
   J_.resize(n, n);
-  w_.resize(n);
   double max_diag = 0.0;
   for (Index j = 0; j < n; ++j) max_diag = std::max(max_diag, p.H(j, j));
   if (!(max_diag > 0.0)) return false;
   const double pivot_floor = config_.pd_tolerance * max_diag;
   for (Index j = 0; j < n; ++j) {
-    J_.col(j).head(j) = p.H.col(j).head(j);
-    J_.topLeftCorner(j, j).template triangularView<Eigen::Upper>().transpose().solveInPlace(J_.col(j).head(j));
+    double* uj = J_.col(j).data();
+    for (Index i = 0; i < j; ++i) {
+      uj[i] = (p.H(i, j) - J_.col(i).head(i).dot(J_.col(j).head(i))) / J_(i, i);
+    }
     const double piv = p.H(j, j) - J_.col(j).head(j).squaredNorm();
     if (!(piv > pivot_floor)) return false;  // also rejects NaN
-    J_(j, j) = std::sqrt(piv);
-    J_.col(j).tail(n - j - 1).setZero();
+    uj[j] = std::sqrt(piv);
+    for (Index i = j + 1; i < n; ++i) uj[i] = 0.0;
   }
-  // In-place inverse of the upper triangular U, column by column (LAPACK dtrti2's order): column j of U^-1 is
-  // -U^-1(0:j,0:j) U(0:j,j) / U(j,j), using the already inverted leading block.
+  // In-place inverse of the upper triangular U (LAPACK dtrti2's column order): column j of U^-1 is
+  // -U^-1(0:j,0:j) U(0:j,j) / U(j,j), an upper triangular matrix-vector product with the already inverted block,
+  // done in place by column axpys in increasing k.
   for (Index j = 0; j < n; ++j) {
-    const double inv = 1.0 / J_(j, j);
-    w_.head(j).noalias() = J_.topLeftCorner(j, j).template triangularView<Eigen::Upper>() * J_.col(j).head(j);
-    J_.col(j).head(j) = -inv * w_.head(j);
-    J_(j, j) = inv;
+    double* xj = J_.col(j).data();
+    xj[j] = 1.0 / xj[j];
+    const double ajj = -xj[j];
+    for (Index k = 0; k < j; ++k) {
+      const double t = xj[k];
+      if (t != 0.0) {
+        J_.col(j).head(k) += t * J_.col(k).head(k);
+        xj[k] = t * J_(k, k);
+      }
+    }
+    for (Index i = 0; i < j; ++i) xj[i] *= ajj;
   }
   return true;
 }
 
-// Row norms (constraints are used normalised) and which rows are sparse enough for the sparse J^T a.
+// Row norms (constraints are used normalised) and the non-zero pattern of sparse rows (at most n/4 non-zeros, e.g.
+// friction faces and single-variable rows), which J^T a and the constraint scan then use instead of the full row.
 template <int MaxVars, int MaxEq, int MaxIneq>
 void QpSolver<MaxVars, MaxEq, MaxIneq>::Prepare(const Problem& p) noexcept {
   auto analyse = [this](const auto& row, std::size_t k) noexcept {
     const double nn = row.norm();
     inv_norm_[k] = nn > 0.0 ? 1.0 / nn : 0.0;
-    Index nnz = 0;
-    for (Index j = 0; j < n_; ++j) nnz += row[j] != 0.0 ? 1 : 0;
-    sparse_[k] = 4 * nnz <= n_;
+    int nnz = 0;
+    for (Index j = 0; j < n_ && nnz <= kMaxSparse; ++j) {
+      if (row[j] != 0.0) {
+        if (nnz < kMaxSparse) sparse_index_[k][static_cast<std::size_t>(nnz)] = static_cast<std::uint16_t>(j);
+        ++nnz;
+      }
+    }
+    sparse_count_[k] = static_cast<std::int16_t>(4 * nnz <= n_ && nnz <= kMaxSparse ? nnz : -1);
   };
   for (Index i = 0; i < m_eq_; ++i) analyse(p.A_eq.row(i), static_cast<std::size_t>(i));
-  for (Index i = 0; i < m_in_; ++i) analyse(p.A_in.row(i), static_cast<std::size_t>(m_eq_ + i));
+  num_sparse_rows_ = 0;
+  for (Index i = 0; i < m_in_; ++i) {
+    const std::size_t k = static_cast<std::size_t>(m_eq_ + i);
+    analyse(p.A_in.row(i), k);
+    num_sparse_rows_ += sparse_count_[k] >= 0 ? 1 : 0;
+  }
   d_.setZero(n_);
   x_.setZero(n_);
   z_.setZero(n_);
@@ -423,20 +455,19 @@ void QpSolver<MaxVars, MaxEq, MaxIneq>::ComputeD(int id, int sign, const Problem
     for (Index c = 0; c < n; ++c) d_[c] = sg * J_(j, c);
     return;
   }
-  const double scale = static_cast<double>(sign) * inv_norm_[static_cast<std::size_t>(k)];
-  if (k < m_eq_) {
-    nrm_.noalias() = scale * p.A_eq.row(k).transpose();
-  } else {
-    nrm_.noalias() = scale * p.A_in.row(k - m_eq_).transpose();
-  }
-  if (sparse_[static_cast<std::size_t>(k)]) {
-    // Few non-zeros (friction faces, single-variable rows): d = sum_j n_j J(j, :)^T.
+  const std::size_t ks = static_cast<std::size_t>(k);
+  const double scale = static_cast<double>(sign) * inv_norm_[ks];
+  const double* a = k < m_eq_ ? p.A_eq.row(k).data() : p.A_in.row(k - m_eq_).data();  // rows are contiguous
+  const int nnz = sparse_count_[ks];
+  if (nnz >= 0) {
+    // Sparse row: d = sum_j n_j J(j, :)^T over its non-zeros.
     d_.setZero(n);
-    for (Index j = 0; j < n; ++j) {
-      const double nj = nrm_[j];
-      if (nj != 0.0) d_.head(n) += nj * J_.row(j).transpose();
+    for (int t = 0; t < nnz; ++t) {
+      const Index j = sparse_index_[ks][static_cast<std::size_t>(t)];
+      d_.head(n) += (scale * a[j]) * J_.row(j).transpose();
     }
   } else {
+    nrm_.noalias() = scale * Eigen::Map<const Eigen::VectorXd>(a, n);
     d_.noalias() = J_.transpose() * nrm_;
   }
 }
@@ -596,7 +627,25 @@ bool QpSolver<MaxVars, MaxEq, MaxIneq>::FindMostViolated(const Problem& p, int* 
   int best_sign = 0;
   const double ftol = config_.feasibility_tolerance;
   if (m_in_ > 0) {
-    s_.noalias() = p.A_in * x_.head(n_);
+    if (4 * num_sparse_rows_ < m_in_) {  // mostly dense: one matrix-vector product is faster
+      s_.noalias() = p.A_in * x_.head(n_);
+    } else {
+      s_.resize(m_in_);
+      for (Index i = 0; i < m_in_; ++i) {
+        const std::size_t k = static_cast<std::size_t>(m_eq_ + i);
+        const int nnz = sparse_count_[k];
+        if (nnz < 0) {
+          s_[i] = p.A_in.row(i).dot(x_.head(n_));
+        } else {
+          double acc = 0.0;
+          for (int t = 0; t < nnz; ++t) {
+            const Index j = sparse_index_[k][static_cast<std::size_t>(t)];
+            acc += p.A_in(i, j) * x_[j];
+          }
+          s_[i] = acc;
+        }
+      }
+    }
     for (Index i = 0; i < m_in_; ++i) {
       const std::size_t k = static_cast<std::size_t>(m_eq_ + i);
       if (state_[k] != State::kInactive) continue;
