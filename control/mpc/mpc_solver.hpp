@@ -75,7 +75,9 @@ class MpcSolver {
   /// real failure path. @rt worker
   void ForceTimeouts(int count) noexcept;
 
+  /// Counters and the last run's details (read from the solving thread). @rt worker
   const MpcSolverStats& stats() const noexcept;
+  /// The validated configuration. @rt worker
   const MpcConfig& config() const noexcept;
 
  private:

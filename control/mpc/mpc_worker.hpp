@@ -62,9 +62,11 @@ class MpcWorker {
   /// which is untouched when nothing was published (bad input). @rt worker
   core::Status SolveSync(const MpcInput& input, core::MpcPlan* out);
 
+  /// Counters (atomics: any thread). @rt safe
   MpcWorkerStats stats() const noexcept;
   /// The solver (statistics, fault injection). Only from the thread that solves. @rt worker
   MpcSolver& solver() noexcept { return solver_; }
+  /// The worker thread, e.g. for the firmware to set its priority and affinity. @rt init-only
   std::thread& thread() noexcept { return thread_; }
 
  private:

@@ -91,6 +91,7 @@ class SrbdProblem {
   /// passed. @rt init-only
   void Init(const MpcConfig& config);
 
+  /// Per-solve data (x0, schedule, references). @rt worker
   Params& params() noexcept { return params_; }
   const Params& params() const noexcept { return params_; }
   const MpcConfig& config() const noexcept { return cfg_; }
@@ -98,6 +99,7 @@ class SrbdProblem {
   /// Builds the schedule-dependent part of the sparsity (stance interval -> foothold couplings) from params().
   /// Call after changing the schedule, before the structure or values are queried. @rt worker
   void Prepare() noexcept;
+  /// Nonzeros of the Jacobian / lower-triangle Hessian for the current schedule. @rt worker
   int nnz_jac() const noexcept { return static_cast<int>(jac_rows_.size()) + jac_slot_n_; }
   int nnz_hess() const noexcept { return static_cast<int>(hess_rows_.size()) + hess_slot_n_; }
 

@@ -1,6 +1,6 @@
 # SPDX-License-Identifier: MIT
 # Tests of control/mpc.
-strider_add_test(NAME srbd_problem_test SRCS srbd_problem_test.cpp LABELS unit DEPS strider::mpc)
+strider_add_test(NAME srbd_problem_test SRCS srbd_problem_test.cpp LABELS unit no_alloc DEPS strider::mpc)
 strider_add_test(NAME contact_schedule_test SRCS contact_schedule_test.cpp LABELS unit DEPS strider::mpc)
 strider_add_test(NAME plan_interpolation_test SRCS plan_interpolation_test.cpp LABELS unit no_alloc DEPS strider::mpc)
 strider_add_test(NAME foot_trajectory_test SRCS foot_trajectory_test.cpp LABELS unit DEPS strider::mpc)

@@ -13,6 +13,7 @@
 
 #include "control/mpc/contact_schedule.hpp"
 #include "control/mpc/srbd_math.hpp"
+#include "firmware/alloc_counter.hpp"
 #include "tests/control/mpc/mpc_test_support.hpp"
 
 namespace strider::mpc {
@@ -203,6 +204,35 @@ TEST(SrbdProblemStructureTest, LowerTriangleNoDuplicatesAndSizes) {
   EXPECT_EQ(kM, 13 * 20);
   RecordProperty("nnz_jac", prob.nnz_jac());
   RecordProperty("nnz_hess", prob.nnz_hess());
+}
+
+// Everything the Ipopt callbacks and the per-solve set-up call reuses the arrays sized in Init.
+TEST(SrbdProblemNoAllocTest, CallbacksAndScheduleNeverAllocate) {
+  P prob;
+  Point pt = MakePoint(&prob, 5, 0.6);
+  std::vector<double> xl(kN), xu(kN), grad(kN), g(kM);
+  std::vector<int> jr(1000 * 10), jc(jr.size()), hr(jr.size()), hc(jr.size());
+  std::vector<double> jv(jr.size()), hv(jr.size());
+  const core::ContactPlan plan = test::MakeWalkPlan(6);
+  const MpcConfig cfg = test::DeterministicConfig();
+  double acc = 0.0;
+  firmware::ScopedAllocCount count;
+  for (int n = 0; n < 200; ++n) {
+    (void)BuildSchedule(plan, test::StandingState(plan, cfg, 0.01 * n), cfg, &prob.params());
+    prob.Prepare();
+    prob.Bounds(xl.data(), xu.data());
+    acc += prob.Objective(pt.x.data());
+    prob.Gradient(pt.x.data(), grad.data());
+    prob.Constraints(pt.x.data(), g.data());
+    prob.JacobianStructure(jr.data(), jc.data());
+    prob.JacobianValues(pt.x.data(), jv.data());
+    prob.HessianStructure(hr.data(), hc.data());
+    prob.HessianValues(pt.x.data(), 1.0, pt.mult.data(), hv.data());
+  }
+  EXPECT_EQ(count.Stop(), 0u);
+  EXPECT_TRUE(std::isfinite(acc));
+  EXPECT_LE(prob.nnz_jac(), static_cast<int>(jr.size()));
+  EXPECT_LE(prob.nnz_hess(), static_cast<int>(hr.size()));
 }
 
 TEST(SrbdMathTest, HomogeneousRotationMatchesEigenOnUnitQuaternions) {
