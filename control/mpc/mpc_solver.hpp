@@ -59,8 +59,8 @@ class MpcSolver {
   core::Status Init(const MpcConfig& config);
 
   /// Solves the OCP for the measured state and contact plan. Bad input (non-finite state, quaternion far from unit
-  /// norm, invalid plan, no stance foot in the whole horizon) returns kInvalidInput / kInfeasible without calling
-  /// Ipopt and leaves *out untouched. Otherwise *out receives a fresh plan (status kOk, or kIterationLimit when the
+  /// norm, invalid plan, no stance foot in the whole horizon, more than kSlotsPerFoot contacts of one foot inside the
+  /// horizon) returns kInvalidInput / kInfeasible / kCapacityExceeded without calling Ipopt and leaves *out untouched. Otherwise *out receives a fresh plan (status kOk, or kIterationLimit when the
   /// iteration cap, the wall budget or the CPU limit stopped an iterate that meets the dynamics to
   /// acceptable_constr_viol_tol), or, when the run failed or was late (a warm solve over late_after_s), the previous
   /// plan shifted to the new t0 with the failure status (kTimeout, kSolverFailure, kInfeasible); the return value is
