@@ -2,7 +2,9 @@
 # Composition root: main()s, thread setup, RT loop, mode machine, config loading, log sink.
 # The allocation counter is built in every configuration (the control-only cross build needs it for its tests).
 strider_add_library(NAME alloc_counter SRCS alloc_counter.cpp)
-if(STRIDER_CONTROL_ONLY)
+# [deploy] control-only (cross) builds also build the config loader when yaml-cpp and urdfdom were found (the
+# aarch64 sysroot has them), so the model tests that load the URDF run there too.
+if(STRIDER_CONTROL_ONLY AND NOT (TARGET yaml-cpp AND TARGET PkgConfig::URDFDOM))
   return()
 endif()
 
@@ -12,6 +14,9 @@ strider_add_library(NAME config
   DEPS strider::core yaml-cpp
   PRIVATE_DEPS PkgConfig::URDFDOM)
 target_compile_definitions(strider_config PRIVATE STRIDER_SOURCE_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+if(STRIDER_CONTROL_ONLY)
+  return()
+endif()
 
 # Scenario files and their validation.
 strider_add_library(NAME scenario SRCS scenario.cpp DEPS strider::config)
@@ -26,6 +31,7 @@ endif()
 # The controller runtime shared by strider-sim and strider-fw: pipeline, parameters, RT loop, logging, CLI.
 strider_add_library(NAME runtime
   SRCS controller.cpp params.cpp rt_loop.cpp log_sink.cpp mpc_client.cpp cli.cpp version.cpp rt_setup.cpp
+       campaign.cpp
   DEPS strider::config strider::scenario strider::hal strider::model strider::estimation strider::footstep
        strider::mpc strider::wbc strider::safety strider::alloc_counter)
 target_compile_definitions(strider_runtime PRIVATE
@@ -34,4 +40,14 @@ target_compile_definitions(strider_runtime PRIVATE
 
 if(STRIDER_WITH_ODE)
   strider_add_executable(NAME strider-sim SRCS sim_main.cpp DEPS strider::runtime strider::sim_hal)
+endif()
+
+# ---- [can] (issue 7): strider-fw, the robot image over SocketCAN; must not link ODE ----
+strider_add_library(NAME can_topology_file SRCS can_topology_file.cpp DEPS strider::hal_socketcan strider::config)
+strider_add_executable(NAME strider-fw SRCS fw_main.cpp
+  DEPS strider::runtime strider::hal_socketcan strider::can_topology_file)
+
+# ---- [rt] (issue 6): strider-jitter, the loop-timing tool (RtLoop + standing controller, null or ODE HAL) ----
+if(STRIDER_WITH_ODE)
+  strider_add_executable(NAME strider-jitter SRCS jitter_main.cpp DEPS strider::runtime strider::sim_hal)
 endif()

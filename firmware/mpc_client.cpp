@@ -21,7 +21,8 @@ void LockstepMpcClient::Submit(const mpc::MpcInput& input) noexcept {
   last_ms_ = pending_.solve_ms;
   last_iterations_ = pending_.iterations;
   if (st != core::Status::kOk && st != core::Status::kIterationLimit) ++failures_;
-  if (pending_.solve_ms > deadline_s_ * 1e3) ++misses_;
+  // The first solve is the cold initialisation during the stand phase: no footstep depends on it yet.
+  if (solves_ > 1 && pending_.solve_ms > deadline_s_ * 1e3) ++misses_;
   if (pending_.seq == 0) return;  // rejected input: nothing to publish
   has_pending_ = true;
   pending_visible_at_ = input.state.t + latency_s_;
@@ -33,6 +34,17 @@ const core::MpcPlan& LockstepMpcClient::Latest(double t) noexcept {
     has_pending_ = false;
   }
   return current_;
+}
+
+const core::MpcPlan& ThreadedMpcClient::Latest(double) noexcept {
+  if (worker_.UpdatePlan()) {
+    const core::MpcPlan& p = worker_.plan();
+    last_ms_ = p.solve_ms;
+    last_iterations_ = p.iterations;
+    // The first solve is the cold initialisation during the stand phase: no footstep depends on it yet.
+    if (++received_ > 1 && p.solve_ms > deadline_s_ * 1e3) ++misses_;
+  }
+  return worker_.plan();
 }
 
 }  // namespace strider::firmware

@@ -9,6 +9,7 @@
 #include "control/core/messages/mpc_plan.hpp"
 #include "control/mpc/mpc_input.hpp"
 #include "control/mpc/mpc_solver.hpp"
+#include "control/mpc/mpc_worker.hpp"
 
 namespace strider::firmware {
 
@@ -51,6 +52,27 @@ class LockstepMpcClient final : public MpcClient {
   bool has_pending_ = false;
   double pending_visible_at_ = 0.0;
   std::uint64_t solves_ = 0, failures_ = 0, misses_ = 0;
+  double last_ms_ = 0.0;
+  int last_iterations_ = 0;
+};
+
+/// Real time: the MpcWorker thread solves the newest snapshot; the RT loop only exchanges POD through triple buffers.
+class ThreadedMpcClient final : public MpcClient {
+ public:
+  ThreadedMpcClient(mpc::MpcWorker& worker, double deadline_s) : worker_(worker), deadline_s_(deadline_s) {}
+  void Submit(const mpc::MpcInput& input) noexcept override { worker_.Submit(input); }
+  const core::MpcPlan& Latest(double t) noexcept override;
+  std::uint64_t solves() const noexcept override { return worker_.stats().solves; }
+  std::uint64_t failures() const noexcept override { return worker_.stats().failures; }
+  std::uint64_t deadline_misses() const noexcept override { return misses_; }
+  double last_solve_ms() const noexcept override { return last_ms_; }
+  int last_iterations() const noexcept override { return last_iterations_; }
+
+ private:
+  mpc::MpcWorker& worker_;
+  double deadline_s_;
+  std::uint64_t misses_ = 0;
+  std::uint64_t received_ = 0;
   double last_ms_ = 0.0;
   int last_iterations_ = 0;
 };

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 #include "firmware/rt_setup.hpp"
 
+#include <malloc.h>
 #include <pthread.h>
 #include <sched.h>
 #include <sys/mman.h>
@@ -24,15 +25,15 @@ void Note(std::string* errors, const char* what, int err) {
   *errors += std::string(what) + ": " + std::strerror(err) + "\n";
 }
 
-RtGrant Schedule(int priority, int cpu, RtGrant g) {
+RtGrant Schedule(pthread_t thread, int priority, int cpu, RtGrant g) {
   if (priority > 0) {
     sched_param sp{};
     sp.sched_priority = priority;
-    const int rc = pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp);
+    const int rc = pthread_setschedparam(thread, SCHED_FIFO, &sp);
     if (rc == 0) {
       int policy = 0;
       sched_param got{};
-      pthread_getschedparam(pthread_self(), &policy, &got);
+      pthread_getschedparam(thread, &policy, &got);
       g.fifo = policy == SCHED_FIFO;
       g.priority = got.sched_priority;
     } else {
@@ -43,7 +44,7 @@ RtGrant Schedule(int priority, int cpu, RtGrant g) {
     cpu_set_t set;
     CPU_ZERO(&set);
     CPU_SET(static_cast<unsigned>(cpu), &set);
-    const int rc = pthread_setaffinity_np(pthread_self(), sizeof(set), &set);
+    const int rc = pthread_setaffinity_np(thread, sizeof(set), &set);
     if (rc == 0) {
       g.affinity = true;
       g.cpu = cpu;
@@ -65,6 +66,12 @@ std::string RtGrant::Describe() const {
   return os.str();
 }
 
+void TuneMalloc() {
+  mallopt(M_MMAP_THRESHOLD, 256 * 1024 * 1024);
+  mallopt(M_TRIM_THRESHOLD, 512 * 1024 * 1024);
+  mallopt(M_TOP_PAD, 64 * 1024 * 1024);
+}
+
 RtGrant SetUpRealtimeThread(const RtRequest& request) {
   RtGrant g;
   if (request.lock_memory) {
@@ -75,10 +82,14 @@ RtGrant SetUpRealtimeThread(const RtRequest& request) {
     PrefaultStack(request.prefault_stack_bytes);
     g.stack_prefaulted = true;
   }
-  return Schedule(request.priority, request.cpu, g);
+  return Schedule(pthread_self(), request.priority, request.cpu, g);
 }
 
-RtGrant SetUpWorkerThread(int priority, int cpu) { return Schedule(priority, cpu, RtGrant{}); }
+RtGrant SetUpWorkerThread(int priority, int cpu) { return Schedule(pthread_self(), priority, cpu, RtGrant{}); }
+
+RtGrant SetUpThread(std::uint64_t native_handle, int priority, int cpu) {
+  return Schedule(static_cast<pthread_t>(native_handle), priority, cpu, RtGrant{});
+}
 
 std::int64_t MonotonicClock::now_ns() const noexcept {
   timespec ts{};

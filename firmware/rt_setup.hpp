@@ -32,11 +32,18 @@ struct RtGrant {
   std::string Describe() const;
 };
 
+/// Process-wide glibc malloc tuning for a long-running controller: no trimming of the heap top and no mmap for blocks
+/// below 256 MB, so memory once touched (and locked) stays mapped; this also cuts the Ipopt worker's allocation cost
+/// by about a third (measured on the MPC benchmark). Call once at start-up, before the threads. @rt init-only
+void TuneMalloc();
+
 /// Applies the request to the calling thread. Never throws; see RtGrant::errors. @rt init-only
 RtGrant SetUpRealtimeThread(const RtRequest& request);
 
 /// Lower-priority worker threads (MPC, log): SCHED_FIFO at `priority` (0 = SCHED_OTHER) and optional CPU.
 RtGrant SetUpWorkerThread(int priority, int cpu);
+/// Same, for another thread (e.g. a std::thread started by a library) given its native handle.
+RtGrant SetUpThread(std::uint64_t native_handle, int priority, int cpu);
 
 /// CLOCK_MONOTONIC with absolute-deadline sleeps (clock_nanosleep TIMER_ABSTIME, EINTR-safe). @rt safe
 class MonotonicClock final : public hal::Clock {

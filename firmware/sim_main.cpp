@@ -8,11 +8,13 @@
 #include <iostream>
 #include <limits>
 #include <memory>
+#include <thread>
 #include <vector>
 
 #include "control/core/status.hpp"
 #include "control/model/knee_coupling.hpp"
 #include "control/mpc/mpc_solver.hpp"
+#include "firmware/campaign.hpp"
 #include "firmware/cli.hpp"
 #include "firmware/config/urdf_loader.hpp"
 #include "firmware/controller.hpp"
@@ -21,6 +23,7 @@
 #include "firmware/mpc_client.hpp"
 #include "firmware/params.hpp"
 #include "firmware/rt_loop.hpp"
+#include "firmware/rt_setup.hpp"
 #include "firmware/scenario.hpp"
 #include "firmware/timing_stats.hpp"
 #include "firmware/version.hpp"
@@ -108,6 +111,24 @@ class SimObserver final : public TickObserver {
   core::Vec3 final_base_ = core::Vec3::Zero();
 };
 
+/// Real-time pacing of the simulation: loop time is the wall clock; SleepUntil() first steps the world up to the
+/// deadline (the simulated plant runs inside the RT thread's sleep), then sleeps to it.
+class RealtimeSimClock final : public hal::Clock {
+ public:
+  explicit RealtimeSimClock(sim::World& world) : world_(world), t0_(mono_.now_ns()) {}
+  std::int64_t now_ns() const noexcept override { return mono_.now_ns() - t0_; }
+  void SleepUntil(std::int64_t t_ns) noexcept override {
+    while (world_.time_ns() + world_.step_ns() / 2 < t_ns)
+      if (world_.Step() != core::Status::kOk) break;
+    mono_.SleepUntil(t0_ + t_ns);
+  }
+
+ private:
+  sim::World& world_;
+  MonotonicClock mono_;
+  std::int64_t t0_;
+};
+
 void Stats(JsonWriter& j, const char* key, const TimingStats& s) {
   j.BeginObject(key)
       .Integer("count", static_cast<long long>(s.count()))
@@ -160,9 +181,30 @@ int Main(int argc, char** argv) {
   cli.AddDouble("--duration", 0.0, 3600.0, "override the scenario duration [s] (0: the scenario's)", 0.0);
   cli.AddSwitch("--ground-truth", "feed the controller the simulator's state instead of the estimator's");
   cli.AddSwitch("--imu-noise", "add seeded IMU noise and bias");
+  cli.AddSwitch("--realtime", "pace by the wall clock with the RT, MPC and log threads (default: lockstep)");
+  cli.AddInt("--priority", 0, 99, "--realtime: SCHED_FIFO priority of the RT loop (0: none; MPC gets half)", 80);
+  cli.AddInt("--cpu", -1, 255, "--realtime: pin the RT loop to this CPU (-1: no pinning; the MPC takes the next)", -1);
+  cli.AddSwitch("--require-rt", "--realtime: refuse to run unless memory locking and SCHED_FIFO are granted");
+  cli.AddString("--campaign", "FILE", "run a robustness campaign (firmware/campaigns/*.yaml) instead of one scenario");
   cli.AddSwitch("--quiet", "print only errors");
   if (!cli.Parse(argc, argv, VersionText("strider-sim"))) return 0;
 
+  if (cli.given("--campaign")) {
+    const CampaignSpec spec = LoadCampaign(cli.str("--campaign"));
+    const std::string out = cli.given("--out") ? cli.str("--out") : "out/" + spec.name;
+    std::error_code ec;
+    const std::string self = fs::read_symlink("/proc/self/exe", ec).string();
+    if (ec) throw core::ConfigError("cannot find this executable (/proc/self/exe): " + ec.message());
+    const int rc = RunCampaign(spec, self, out, cli.on("--quiet"));
+    const std::string plot = DataDir() + "/../tools/plot_campaign.py";
+    if (rc == 0 && fs::exists(plot, ec) && fs::exists("/usr/bin/python3", ec)) {
+      const std::string cmd = "/usr/bin/python3 '" + plot + "' '" + out + "'" + (cli.on("--quiet") ? " >/dev/null" : "");
+      if (std::system(cmd.c_str()) != 0) std::fprintf(stderr, "strider-sim: campaign plots failed (%s)\n", cmd.c_str());
+    }
+    return rc;
+  }
+
+  TuneMalloc();
   const Scenario scenario = LoadScenario(cli.str("--scenario"));
   const core::RobotDescription desc = config::LoadUrdf(cli.str("--model"));
   ControllerParams params = DefaultParams(desc);
@@ -202,18 +244,26 @@ int Main(int argc, char** argv) {
   sim::SimHal sim_hal(world);
   (void)sim_hal.joints().Enable();
 
-  // Controller, MPC (synchronous in lockstep), loop. In lockstep every solve is bounded by its iteration caps only,
-  // so the trajectory does not depend on the machine's speed or load; the wall-clock budgets are for real time, and
-  // deadline_misses still reports solves whose wall time exceeded the node time.
-  params.mpc.solver.time_budget_s = 0.0;
-  params.mpc.solver.max_cpu_time_s = 0.0;
-  params.mpc.solver.late_after_s = 0.0;
-  params.mpc.solver.time_budget_cold_s = 0.0;
-  params.mpc.solver.max_cpu_time_cold_s = 0.0;
-  mpc::MpcSolver solver;
-  const core::Status ms = solver.Init(params.mpc);
+  // Controller, MPC, loop. Lockstep: the MPC is solved synchronously at its snapshot instants and bounded by its
+  // iteration caps only, so the trajectory does not depend on the machine's speed or load (deadline_misses still
+  // reports solves whose wall time exceeded the node time). Real time: the MPC worker thread with its wall-clock
+  // budgets, the log worker thread, and the loop on a SCHED_FIFO thread when granted.
+  const bool realtime = cli.on("--realtime");
+  if (!realtime) {
+    params.mpc.solver.time_budget_s = 0.0;
+    params.mpc.solver.max_cpu_time_s = 0.0;
+    params.mpc.solver.late_after_s = 0.0;
+    params.mpc.solver.time_budget_cold_s = 0.0;
+    params.mpc.solver.max_cpu_time_cold_s = 0.0;
+  }
+  mpc::MpcWorker worker;
+  mpc::MpcWorkerOptions wo;
+  wo.mode = realtime ? mpc::MpcWorkerOptions::Mode::kThreaded : mpc::MpcWorkerOptions::Mode::kSynchronous;
+  const core::Status ms = worker.Init(params.mpc, wo);
   if (ms != core::Status::kOk) throw core::ConfigError(std::string("mpc: solver init failed: ") + core::ToString(ms));
-  LockstepMpcClient mpc_client(solver, params.mpc_latency_s, params.mpc.dt);
+  LockstepMpcClient lockstep_client(worker.solver(), params.mpc_latency_s, params.mpc.dt);
+  ThreadedMpcClient threaded_client(worker, params.mpc.dt);
+  MpcClient& mpc_client = realtime ? static_cast<MpcClient&>(threaded_client) : lockstep_client;
   Controller controller;
   controller.Init(desc, params, &mpc_client);
   LoopConfig lc;
@@ -222,12 +272,15 @@ int Main(int argc, char** argv) {
   lc.stand_ramp_s = params.stand_ramp_s;
   lc.damping_s = 0.002;  // the simulated robot starts standing: pass through DAMPING (INIT -> DAMPING -> STAND)
   lc.walk_after_stand = scenario.walk.enabled || !scenario.pushes.empty() || !scenario.obstacles.empty();
-  lc.lockstep = true;
+  lc.lockstep = !realtime;
   LogSink log;
   log.Open(out);
   const auto expected_solves = static_cast<std::size_t>(duration / params.mpc.dt) + 16;
   SimObserver observer(world, scenario, cli.on("--ground-truth"), expected_solves);
-  RtLoop loop(sim_hal.hal(), controller, desc, lc, &log, &observer);
+  RealtimeSimClock rt_clock(world);
+  const hal::Hal hal = realtime ? hal::Hal{sim_hal.joints(), sim_hal.imu(), sim_hal.obstacles(), rt_clock}
+                                : sim_hal.hal();
+  RtLoop loop(hal, controller, desc, lc, &log, &observer);
   if (scenario.walk.enabled) {
     footstep::NominalParams w;
     w.steps = scenario.walk.steps;
@@ -244,8 +297,44 @@ int Main(int argc, char** argv) {
     controller.ScheduleWalk(w);
   }
   if (!cli.on("--quiet"))
-    std::printf("strider-sim: scenario '%s' (%.1f s), output in %s\n", scenario.name.c_str(), duration, out.c_str());
-  const int rc = loop.Run();
+    std::printf("strider-sim: scenario '%s' (%.1f s, %s), output in %s\n", scenario.name.c_str(), duration,
+                realtime ? "real time" : "lockstep", out.c_str());
+  int rc = 0;
+  RtGrant grant;
+  if (realtime) {
+    const int prio = static_cast<int>(cli.integer("--priority"));
+    const int cpu = static_cast<int>(cli.integer("--cpu"));
+    RtRequest req;
+    req.priority = prio;
+    req.cpu = cpu;
+    bool refused = false;
+    log.StartWorker();
+    if (worker.Start() != core::Status::kOk) throw core::ConfigError("mpc: cannot start the worker thread");
+    const RtGrant mpc_grant = SetUpThread(static_cast<std::uint64_t>(worker.thread().native_handle()), prio / 2,
+                                          cpu >= 0 ? cpu + 1 : -1);
+    std::thread rt([&] {
+      grant = SetUpRealtimeThread(req);
+      if (cli.on("--require-rt") && !grant.all_granted(req)) {
+        refused = true;
+        return;
+      }
+      rc = loop.Run();
+    });
+    rt.join();
+    worker.Stop();
+    if (!cli.on("--quiet") || refused) {
+      std::printf("strider-sim: RT loop thread: %s\n", grant.Describe().c_str());
+      std::printf("strider-sim: MPC thread: %s\n", mpc_grant.Describe().c_str());
+      if (!grant.errors.empty()) std::printf("strider-sim: refused: %s", grant.errors.c_str());
+    }
+    if (refused) {
+      log.Stop();
+      throw core::ConfigError("--require-rt: real-time privileges were not granted (" + grant.Describe() +
+                              "); run as root or with CAP_SYS_NICE/CAP_IPC_LOCK and RLIMIT_RTPRIO/MEMLOCK");
+    }
+  } else {
+    rc = loop.Run();
+  }
   log.Stop();
   WriteFootsteps(out + "/footsteps.csv", controller);
   {
@@ -301,6 +390,12 @@ int Main(int argc, char** argv) {
   j.Number("max_estimation_error_m", observer.max_estimation_error());
   j.Integer("wbc_failures", static_cast<long long>(st.wbc_failures));
   j.Integer("log_drops", static_cast<long long>(log.drops()));
+  j.String("time_mode", realtime ? "realtime" : "lockstep");
+  if (realtime) {
+    j.Integer("overruns", static_cast<long long>(st.overruns));
+    Stats(j, "period_error_us", st.period_error_us);
+    j.String("rt_privileges", grant.Describe());
+  }
   j.EndObject();
   std::ofstream(out + "/summary.json") << j.str() << "\n";
 

@@ -262,8 +262,12 @@ core::Status WholeBodyController::Step(model::RobotModel& model, const WbcRefere
   for (int f = 0; f < core::kNumFeet; ++f) {
     const auto i = static_cast<std::size_t>(f);
     out->foot_force[i].setZero();
+    for (auto& fc : out->corner_force[i]) fc.setZero();
     if (f0[i] < 0) continue;
-    for (int c = 0; c < kCorners; ++c) out->foot_force[i] += x.segment<3>(f0[i] + 3 * c);
+    for (int c = 0; c < kCorners; ++c) {
+      out->corner_force[i][static_cast<std::size_t>(c)] = x.segment<3>(f0[i] + 3 * c);
+      out->foot_force[i] += x.segment<3>(f0[i] + 3 * c);
+    }
   }
 
   // ---- Joint command: integrate the accelerations (leaking toward the measurement) for q_des / qd_des.

@@ -96,6 +96,8 @@ struct WbcOutput {
   core::ReducedVector qdd = core::ReducedVector::Zero();
   core::ActuatedVector tau = core::ActuatedVector::Zero();
   std::array<core::Vec3, core::kNumFeet> foot_force{};  ///< solved total force per foot [N]
+  /// Solved force at each sole corner (WbcConfig::corners), world frame [N]; zero for a swing foot.
+  std::array<std::array<core::Vec3, core::kWbcPointsPerFoot>, core::kNumFeet> corner_force{};
   int qp_iterations = 0;
   core::Status qp_status = core::Status::kNotInitialised;
 };

@@ -23,3 +23,22 @@ if(STRIDER_WITH_IPOPT)
   target_sources(strider-bench PRIVATE mpc_bench.cpp)
   target_link_libraries(strider-bench PRIVATE strider::mpc)
 endif()
+
+# Whole-body controller tick (model + dynamics + QP).
+if(TARGET strider::runtime)
+  target_sources(strider-bench PRIVATE wbc_bench.cpp)
+  target_link_libraries(strider-bench PRIVATE strider::wbc strider::config strider::runtime)
+endif()
+
+# control/footstep: BM_FootstepPlan, BM_FootstepPlanWarm (10/1, 16/8), BM_FootstepPlanCeres (Ceres reference).
+target_sources(strider-bench PRIVATE footstep_bench.cpp)
+target_link_libraries(strider-bench PRIVATE strider::footstep)
+if(TARGET Ceres::ceres)
+  target_link_libraries(strider-bench PRIVATE Ceres::ceres)
+  set_source_files_properties(footstep_bench.cpp PROPERTIES COMPILE_DEFINITIONS STRIDER_FOOTSTEP_BENCH_CERES=1)
+endif()
+
+# control/wbc QP solver: BM_QpSolve (random 55/18/100 WBC size and the peers' 30/0/24), BM_QpSolveWbcLike,
+# BM_QpSolveWarm (drifting WBC-like ticks, 0 = cold, 1 = warm start).
+target_sources(strider-bench PRIVATE qp_bench.cpp)
+target_link_libraries(strider-bench PRIVATE strider::wbc)
