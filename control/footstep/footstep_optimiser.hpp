@@ -1,94 +1,104 @@
 // SPDX-License-Identifier: MIT
 // Fixed-size contact-space local planner (paper Sec. III): adjusts the positions of the free footsteps of a nominal
-// plan around (moving) obstacles with a banded Levenberg-Marquardt solver; no heap use after Init.
+// plan around (moving) obstacles with a block-banded Levenberg-Marquardt solver; no heap use after Init.
 //
 // ---------------------------------------------------------------------------------------------------------------
 // Problem (paper eq. 1-3: f(C) = sum_k e_k^T Omega_k e_k, C* = argmin f; here cost = 1/2 sum |e_k|^2 with the
-// weights folded into the residuals, as Ceres does).
+// weights folded into the residuals, Ceres' convention).
 //
 // Variables. Only the horizontal positions (x, y) of the free contacts: contact j is free when j >= 2 and
-// t_touchdown > t_now + freeze_margin_s (a foot about to land, or on the ground, is not moved). The plan is sorted
-// by touchdown, so the free contacts are a suffix and the fixed ones a prefix. The count, feet, yaw and timing are
-// fixed (C* has the size of C, the paper does not adapt timing). 2 unknowns per free contact, <= 2 * MaxContacts.
+// t_touchdown > t_now + freeze_margin_s (0.1 s: a foot that lands within 0.1 s, or is on the ground, is not moved).
+// The plan is sorted by touchdown, so the free contacts are a suffix. Count, feet, yaw and timing are fixed (C* has
+// the size of C; the paper does not adapt timing). 2 unknowns per free contact.
 //
-// Contact height (eq. 7) by construction: every contact keeps the z of its input (its support plane, the frame S
-// z axis is the surface normal), so the height residual is exactly 0. The issue measured that a squared height
-// term loses against the collision term (feet 2-15 cm under the ground); optimising only in-plane coordinates makes
-// that impossible. FootstepResult::max_height_error_m reports it (always 0).
+// Contact height (eq. 7) by construction: every contact keeps the z of its input (its support plane; frame S has z
+// along the surface normal), so the height residual is exactly 0. The issue measured that a squared height term
+// loses against the collision term (feet 2-15 cm under the ground); optimising only the in-plane coordinates makes
+// that impossible. FootstepResult::max_height_error_m reports it (always 0; tested on a raised plane).
 //
 // Relative distance (eq. 4-5). d = R_i^T (c_{i+1} - c_i) for each consecutive pair, in the frame of the earlier
-// contact i (yaw only, positions are on the support plane). Eq. 4 as printed, e = exp(-S(d - d_min)) +
+// contact i (positions on the support plane, so x and y). Eq. 4 as printed, e = exp(-S(d - d_min)) +
 // exp(S(d - d_max)), is non-zero with zero slope in the middle of the interval: LM stalls on it (issue: Ceres stopped
-// at cost 9.26 against 6.72) and, without obstacles, its minimum is not the nominal plan. We read eq. 4 as what it
-// is meant to be, a two-sided exponential barrier, and make it a dead zone:
-//     e_a = phi(d_a - hi_a)      if d_a > hi_a,     e_a = -phi(lo_a - d_a)  if d_a < lo_a,     0 otherwise,
-//     phi(v) = (exp(S v) - 1) / (S sigma_rd),
-// with [lo, hi] the bounds shrunk by rd_margin_m. phi grows like exp(S * violation) (the paper's shape), starts
-// with slope 1/sigma_rd at the bound (so Gauss-Newton sees it at once) and is exactly 0 inside, so a nominal plan
-// inside its bounds is not pulled anywhere. Bounds per axis, y mirrored for left/right: if contact i is the right
-// foot the next (left) foot is at y in [y_min, y_max], if it is the left foot at y in [-y_max, -y_min].
+// at cost 9.26 against 6.72), and the issue's fix, exp(S(d - d_max)) - exp(-S(d - d_min)) (same cost up to a
+// constant), still pulls every pair toward the middle of its interval, so without obstacles the nominal plan would
+// move. We read eq. 4 as what it describes, a two-sided exponential barrier, and make it a dead zone:
+//     e_a = phi(d_a - hi_a)   if d_a > hi_a,     e_a = -phi(lo_a - d_a)   if d_a < lo_a,     0 otherwise,
+//     phi(v) = (exp(S v) - 1) / (S sigma_rd)    (continued linearly beyond v = 2 m so it never overflows),
+// with [lo, hi] the bounds shrunk by rd_margin_m. phi grows like exp(S * violation) (the paper's shape), starts with
+// slope 1/sigma_rd at the bound and is exactly 0 inside, so a plan inside its bounds is not pulled anywhere. y is
+// mirrored for left/right: after a right foot the (left) foot is at y in [y_min, y_max], after a left foot at
+// y in [-y_max, -y_min].
 //
 // Collision (eq. 6) with exponent n = 1: e = (d_act - d) / sigma_c when d < d_act = d_th + collision_margin_m, else
-// 0. n = 1 gives a hinge whose squared cost is quadratic in the penetration, so Gauss-Newton models it exactly and
-// has a non-zero Jacobian right at the threshold; with n = 2 (muvt) the Jacobian vanishes there and LM converges
-// only linearly onto the boundary. d is the whole-body distance below; one residual per (free contact, obstacle,
-// robot primitive), so every part of the footprint pushes at once.
+// 0. n = 1 is a hinge whose squared cost is quadratic in the penetration, so the step model below is exact for it
+// in the distance and has a non-zero slope right at the threshold; with n = 2 (muvt) the slope vanishes there and LM
+// converges only linearly onto the boundary. d is the whole-body distance below; one residual per (free contact,
+// obstacle, robot primitive), so every part of the footprint pushes at once.
 //
-// Prior (not in the paper): e = (c - c_ref) / prior_sigma_m toward the input positions. Without it the cost is flat
-// in every direction where no barrier is active (degenerate normal equations away from obstacles); with the dead
-// zones above, "no obstacle -> nominal unchanged" holds exactly (cost 0 at the nominal, checked first).
+// Prior (not in the paper), toward the input positions in each contact's frame: e = (t.(c - c_ref) / sigma_along,
+// n.(c - c_ref) / sigma_across). Without it the cost is flat wherever no barrier is active (degenerate normal
+// equations away from obstacles); with the dead zones, "no obstacle -> nominal unchanged" holds exactly (cost 0 at
+// the input, checked first). Anisotropic because side-stepping should be preferred over changing the step length
+// (the gait's progress, which the MPC timing assumes): with an isotropic prior the optimum around a sphere placed a
+// right foot 0.15 m behind the left one, and the flat, curved valley along the obstacle cost 12-30 iterations;
+// with these values it takes 4-12 and the loose and tight optima coincide.
 //
-// Constants (defaults of FootstepConfig) and why:
+// Constants (FootstepConfig defaults) and why:
 //   S = 10 /m (paper). sigma_rd = 1 mm: stiffness 1e6 /m^2, 100x the collision's, so the kinematic bounds win a
 //   conflict (the plan is then reported unsafe rather than kinematically impossible). rd_margin_m = 1 cm.
-//   Bounds from DRACO3's reach (FACTS.md §3, §6): hip pitch axes 0.19 m apart, 0.683 m above the sole at the nominal
-//   stance, leg (hip to sole) 0.772 m, usable to 95 % = 0.733 m.
-//     y_min = 0.12 m: the foot is 0.10 m wide; 2 cm gap so the soles never touch (the hip can adduct 15 deg, so the
-//       leg itself does not limit crossing: the inner bound is self-collision).
+//   Bounds from DRACO3's reach (FACTS.md §3, §6): hip pitch axes 0.19 m apart and 0.683 m above the soles at the
+//   nominal stance, leg (hip to sole) 0.772 m, used to 95 % = 0.733 m.
+//     y_min = 0.12 m: the foot is 0.10 m wide, plus 2 cm so the soles never touch (the hip adducts 15 deg, so the leg
+//       does not prevent crossing: the inner bound is self-collision).
 //     y_max = 0.45 m: 0.19 m between the hips + 0.13 m abduction offset per leg with the pelvis in the middle:
-//       atan(0.13 / 0.683) = 10.8 deg (hip_aa allows 45 deg outward) and leg length sqrt(0.683^2 + 0.13^2) = 0.695 m.
+//       atan(0.13 / 0.683) = 10.8 deg (hip_aa allows 45 deg outward), leg length sqrt(0.683^2 + 0.13^2) = 0.695 m.
 //     x_max = 0.40 m, x_min = -0.25 m: at the corner (0.40, 0.45) each leg reaches (0.20, 0.13) from its hip, length
 //       sqrt(0.683^2 + 0.20^2 + 0.13^2) = 0.723 m < 0.733 m; backward steps are shorter because hip_fe extends only
-//       30 deg. Lateral drift per pair of steps is y_max - y_min = 0.33 m, enough for the 0.4-0.7 m detour around a
-//       0.3 m sphere on the path in 2-3 steps (muvt's [0.15, 0.25] allowed 0.05 m per step: DESIGN §8); forward
-//       steps may shorten to -0.25 m.
+//       30 deg. Lateral drift per pair of steps is y_max - y_min = 0.33 m (muvt's [0.15, 0.25] allowed 0.05 m per
+//       step, DESIGN §8), enough for the 0.5-0.8 m whole-body detour around a 0.3 m sphere in 2-3 steps; forward
+//       steps may shorten, down to -0.25 m.
 //   d_th = 0.2 m (paper). collision_margin_m = 1 cm, sigma_c = 1 cm (muvt's S = 0.01 m): stiffness 1e4 /m^2 against
-//   the prior's 11 /m^2, so the equilibrium penetration of the margin is below 1 mm.
-//   prior_sigma_m = 0.3 m: weak (a 0.6 m detour costs 2 units per contact), keeps the problem well posed.
+//   the prior's 44 /m^2 (along) and 4 /m^2 (across), so the equilibrium penetration of the margin is below 1 mm and
+//   d >= d_th holds at the optimum.
+//   sigma_along = 0.15 m, sigma_across = 0.5 m: shortening a step by 0.1 m costs as much as a 0.33 m side-step.
 //
 // Beyond the paper (each on by default, each switchable for the tests that show it matters):
 //   * Moving obstacles (predict_motion): for contact j the obstacle's centre is predicted with constant velocity
 //     over the step's interval [t_a, t_b] = [swing start of j (liftoff of j-2), liftoff of j], clamped to
-//     [t_now, t_now + prediction_horizon_s]; the obstacle's horizontal core is swept along that segment (a sphere
-//     or cylinder centre becomes a segment, a box a hexagon), so d is the distance at closest approach over the
-//     interval (robot footprint taken as present for the whole interval: conservative, exact and differentiable).
-//   * Whole-body clearance (whole_body): d is the distance from the obstacle to the step's swept footprint, four
-//     vertical columns (BodyModel): the landing foot + leg, the swing path from the foot's previous contact, the legs
-//     and pelvis on the segment between the stance foot and the new contact, and the torso and arms above it.
-//     Without it d is the distance from the contact point (the paper).
+//     [t_now, t_now + prediction_horizon_s]; its horizontal core is swept along that segment (a sphere or cylinder
+//     centre becomes a segment, a box a hexagon), so d is the distance at closest approach over the interval (the
+//     robot's footprint taken as present for the whole interval: conservative, exact and differentiable).
+//   * Whole-body clearance (whole_body): d is the distance from the obstacle to the step's footprint, four vertical
+//     columns over capsules (BodyModel): the landing foot and its leg, the swing path from the foot's previous
+//     contact, the legs and pelvis on the segment between the stance foot and the new contact, and the torso and
+//     arms as a disk over the midpoint of the feet. Without it d is the distance from the contact point (the paper).
 //   * Shapes: sphere, vertical cylinder and box (axes of W), up to MaxObstacles at once, exact signed distances.
-//   * Side choice (side_choice): a local solver started from a plan through an obstacle splits the feet around it.
-//     For obstacles that block the initial guess and have no side yet, both sides are solved from an initial guess
-//     shifted to that side (lateral offsets propagated within the bounds), and the better is kept (safe first, then
-//     lower cost; ties go left). The side is remembered per obstacle id while the obstacle persists and re-evaluated
-//     only if the remembered side gives an unsafe plan.
+//   * Side choice (side_choice): a local solver started from a plan through an obstacle splits the feet around it
+//     (tested: unsafe). For obstacles that block the initial guess and have no side yet, an initial guess is built
+//     for each side (blocked contacts shifted clear of the obstacle, lateral offsets propagated along the chain
+//     within the bounds); the guess with the lower cost is solved (ties go left), the other one only if that plan
+//     is unsafe. The side is remembered per obstacle id while the obstacle persists (it does not flip when the
+//     obstacle drifts) and re-evaluated only if the remembered side gives an unsafe plan.
 //   * Warm start (warm_start): a solve of the same nominal plan (same seq and count) starts from the previous
 //     solution, and contacts that became fixed since keep the position the previous solution sent them to.
 //
 // Solver: Levenberg-Marquardt with Ceres' trust-region rules (damping lambda = 1/radius on diag(H) clamped to
-// [1e-6, 1e32], step quality rho = actual / model decrease, accept rho > 1e-3, Nielsen's radius update), analytic
-// Jacobians. The difference from textbook LM is the step model. Plain Gauss-Newton linearises every residual,
+// [1e-6, 1e32], step quality rho = actual / predicted decrease, accept rho > 1e-3, Nielsen's radius update),
+// analytic Jacobians. What differs from textbook LM is the step model. Plain Gauss-Newton linearises every residual,
 // so a dead zone that is inactive at x is invisible to the model: the step runs into it and is rejected, and LM
-// creeps along the boundary of the active set (measured here: 30+ iterations, most of them rejected, for the paper
-// scenario). Our model keeps the dead zones:
-//     m(s) = 1/2 |prior(x+s)|^2 + 1/2 |e_rd(x+s)|^2 + 1/2 sum_k max(0, r_k + J_k s)^2 + lambda/2 s^T D s,
-// prior and relative distance exact (both are functions of a linear map of the positions), collision rows
-// linearised at x and clipped at zero, rows within lookahead_m of activation included. m is convex and C^1; it is
-// minimised by a few semismooth Newton steps with backtracking (no distance evaluations inside). Each residual
-// couples contacts j-2..j, so the Hessian is banded with half-bandwidth 5 (block-tridiagonal in pairs of contacts)
-// and is factored by a banded Cholesky in O(n * 25). Stopping rule (as Ceres): max |J^T e| <= gradient_tolerance,
-// |step| <= parameter_tolerance (|x| + tol), relative cost decrease <= function_tolerance, or max_iterations
-// steps (accepted and rejected).
+// creeps along the boundary of the active set (measured here: 30-60 iterations, most rejected, on the paper's
+// scene; Ceres' LM on the same residuals stalls the same way, see the Ceres test). Our model keeps the dead zones:
+//     m(s) = 1/2 |prior(x+s)|^2 + lambda/2 s^T D s + 1/2 sum_k max(0, r_k + J_k s)^2,
+// where each barrier and collision residual within lookahead_m of its bound is a one-sided row r_k + J_k s
+// (Gauss-Newton of the barrier where it is active, its tangent at the bound where it is not, the linearised
+// distance for collisions). m is convex and piecewise quadratic; a few semismooth Newton steps with an exact line
+// search over its breakpoints minimise it, with no distance evaluation inside. Each residual couples contacts
+// j-2..j, so the Hessian is block-pentadiagonal in 2 x 2 blocks (block-tridiagonal in pairs of contacts) and is
+// factored by a block Cholesky in O(number of contacts).
+// Stopping rule (Ceres' rule; the Ceres reference gets the same values): max |J^T e| <= gradient_tolerance (1e-8),
+// |step| <= parameter_tolerance (|x| + tol) (1e-8), relative cost decrease of a step <= function_tolerance (3e-4),
+// or max_iterations (30) steps, accepted and rejected. With 3e-4 every contact ends within 5 mm of the optimum
+// reached with 1e-12 (measured over the test scenes); at most 30 x (1 distance evaluation + 6 semismooth steps).
 // ---------------------------------------------------------------------------------------------------------------
 #pragma once
 
@@ -530,7 +540,10 @@ double FootstepOptimiser<MC, MO>::Evaluate(const VarVector& x, RowSet* rows, Ter
       const ObstacleFootprint& f = fp_[Idx(j)][Idx(o)];
       for (int k = 0; k < nprim; ++k) {
         const Primitive pk = static_cast<Primitive>(k);
-        if (PrimitiveDistanceLowerBound(pk, cfg_, gj, gj1, gj2, pj, pj1, pj2, f) >= d_keep) continue;
+        // Two-level cull: bounding circles, then (not for a point core, where it costs as much as the distance
+        // itself) the core segment against the obstacle's bounding circle with the vertical gap.
+        if (PrimitiveCircleBound(pk, cfg_, gj, pj, pj1, pj2, f) >= d_keep) continue;
+        if (f.poly.n > 1 && PrimitiveDistanceLowerBound(pk, cfg_, gj, gj1, gj2, pj, pj1, pj2, f) >= d_keep) continue;
         Vec2 g0, g1, g2;
         const double d = PrimitiveDistance(pk, cfg_, gj, gj1, gj2, pj, pj1, pj2, f, &g0, &g1, &g2);
         if (!(d < d_keep)) continue;
@@ -621,14 +634,13 @@ double FootstepOptimiser<MC, MO>::LineSearch(const VarVector& x, const RowSet& r
   const int n = nvar_;
   double A0 = 0.0, A1 = 0.0;
   for (int b = 0; b < n / 2; ++b) {
-    const Vec2 d = x.template segment<2>(2 * b) + s.template segment<2>(2 * b) - x_nom_.template segment<2>(2 * b);
-    const Vec2 Pds = prior_P_[Idx(b)] * ds.template segment<2>(2 * b);
-    A0 += d.dot(Pds);
-    A1 += ds.template segment<2>(2 * b).dot(Pds);
-  }
-  for (int i = 0; i < n; ++i) {
-    A0 += lambda * diag_[i] * s[i] * ds[i];
-    A1 += lambda * diag_[i] * ds[i] * ds[i];
+    const int i = 2 * b;
+    const Mat2& P = prior_P_[Idx(b)];
+    const double d0 = x[i] + s[i] - x_nom_[i], d1 = x[i + 1] + s[i + 1] - x_nom_[i + 1];
+    const double q0 = P(0, 0) * ds[i] + P(0, 1) * ds[i + 1], q1 = P(1, 0) * ds[i] + P(1, 1) * ds[i + 1];
+    const double w0 = lambda * diag_[i], w1 = lambda * diag_[i + 1];
+    A0 += d0 * q0 + d1 * q1 + w0 * s[i] * ds[i] + w1 * s[i + 1] * ds[i + 1];
+    A1 += ds[i] * q0 + ds[i + 1] * q1 + w0 * ds[i] * ds[i] + w1 * ds[i + 1] * ds[i + 1];
   }
   int nb = 0;
   for (int k = 0; k < rows.n; ++k) {
@@ -710,6 +722,7 @@ bool FootstepOptimiser<MC, MO>::Blocks(const VarVector& x, int o) const noexcept
     const ObstacleFootprint& f = fp_[Idx(j)][Idx(o)];
     for (int k = 0; k < nprim; ++k) {
       const Primitive pk = static_cast<Primitive>(k);
+      if (PrimitiveCircleBound(pk, cfg_, gj, pj, pj1, pj2, f) >= d_act) continue;
       if (PrimitiveDistanceLowerBound(pk, cfg_, gj, gj1, gj2, pj, pj1, pj2, f) >= d_act) continue;
       Vec2 J0, J1, J2;
       if (PrimitiveDistance(pk, cfg_, gj, gj1, gj2, pj, pj1, pj2, f, &J0, &J1, &J2) < d_act) return true;
@@ -877,42 +890,85 @@ bool FootstepOptimiser<MC, MO>::SolveBand(const Band& A, const VarVector& rhs, V
   // Block Cholesky L L^T = A of the block-pentadiagonal matrix (block-tridiagonal in pairs of contacts):
   //   L(i,i-2) = A(i,i-2) L(i-2,i-2)^-T,  L(i,i-1) = (A(i,i-1) - L(i,i-2) L(i-1,i-2)^T) L(i-1,i-1)^-T,
   //   L(i,i) = chol(A(i,i) - L(i,i-1) L(i,i-1)^T - L(i,i-2) L(i,i-2)^T).
-  // L_[i].D stores the inverse of the lower-triangular diagonal block.
+  // Written out on the 2 x 2 entries. L_[i].D holds the inverse of the lower-triangular block [p 0; q r]; the
+  // product M Dinv^T of a block M with it is [m00 p, m00 q + m01 r; m10 p, m10 q + m11 r].
   const int nb = nvar_ / 2;
   for (int i = 0; i < nb; ++i) {
     const BlockRow& a = A[Idx(i)];
     BlockRow& l = L_[Idx(i)];
-    Mat2 S = a.D;
+    double s00 = a.D(0, 0), s10 = a.D(1, 0), s11 = a.D(1, 1);
+    double f00 = 0.0, f01 = 0.0, f10 = 0.0, f11 = 0.0;
     if (i >= 2) {
-      l.F = a.F * L_[Idx(i - 2)].D.transpose();
-      S.noalias() -= l.F * l.F.transpose();
+      const Mat2& di = L_[Idx(i - 2)].D;
+      const double p = di(0, 0), q = di(1, 0), r = di(1, 1);
+      f00 = a.F(0, 0) * p;
+      f01 = a.F(0, 0) * q + a.F(0, 1) * r;
+      f10 = a.F(1, 0) * p;
+      f11 = a.F(1, 0) * q + a.F(1, 1) * r;
+      l.F << f00, f01, f10, f11;
+      s00 -= f00 * f00 + f01 * f01;
+      s10 -= f10 * f00 + f11 * f01;
+      s11 -= f10 * f10 + f11 * f11;
     }
     if (i >= 1) {
-      Mat2 E = a.E;
-      if (i >= 2) E.noalias() -= l.F * L_[Idx(i - 1)].E.transpose();
-      l.E = E * L_[Idx(i - 1)].D.transpose();
-      S.noalias() -= l.E * l.E.transpose();
+      double e00 = a.E(0, 0), e01 = a.E(0, 1), e10 = a.E(1, 0), e11 = a.E(1, 1);
+      if (i >= 2) {
+        const Mat2& g = L_[Idx(i - 1)].E;  // L(i-1, i-2)
+        e00 -= f00 * g(0, 0) + f01 * g(0, 1);
+        e01 -= f00 * g(1, 0) + f01 * g(1, 1);
+        e10 -= f10 * g(0, 0) + f11 * g(0, 1);
+        e11 -= f10 * g(1, 0) + f11 * g(1, 1);
+      }
+      const Mat2& di = L_[Idx(i - 1)].D;
+      const double p = di(0, 0), q = di(1, 0), r = di(1, 1);
+      const double l00 = e00 * p, l01 = e00 * q + e01 * r, l10 = e10 * p, l11 = e10 * q + e11 * r;
+      l.E << l00, l01, l10, l11;
+      s00 -= l00 * l00 + l01 * l01;
+      s10 -= l10 * l00 + l11 * l01;
+      s11 -= l10 * l10 + l11 * l11;
     }
-    // 2 x 2 Cholesky and the inverse of its factor.
-    if (!(S(0, 0) > 0.0)) return false;
-    const double l00 = std::sqrt(S(0, 0));
-    const double l10 = S(1, 0) / l00;
-    const double d11 = S(1, 1) - l10 * l10;
+    if (!(s00 > 0.0)) return false;
+    const double c00 = std::sqrt(s00);
+    const double c10 = s10 / c00;
+    const double d11 = s11 - c10 * c10;
     if (!(d11 > 0.0)) return false;
-    const double l11 = std::sqrt(d11);
-    l.D << 1.0 / l00, 0.0, -l10 / (l00 * l11), 1.0 / l11;
+    const double c11 = std::sqrt(d11);
+    const double ip = 1.0 / c00, ir = 1.0 / c11;
+    l.D << ip, 0.0, -c10 * ip * ir, ir;
   }
+  double* x = sol->data();
+  const double* b = rhs.data();
   for (int i = 0; i < nb; ++i) {  // L y = rhs
-    Vec2 b = rhs.template segment<2>(2 * i);
-    if (i >= 1) b.noalias() -= L_[Idx(i)].E * sol->template segment<2>(2 * i - 2);
-    if (i >= 2) b.noalias() -= L_[Idx(i)].F * sol->template segment<2>(2 * i - 4);
-    sol->template segment<2>(2 * i) = L_[Idx(i)].D * b;
+    double y0 = b[2 * i], y1 = b[2 * i + 1];
+    if (i >= 1) {
+      const Mat2& e = L_[Idx(i)].E;
+      y0 -= e(0, 0) * x[2 * i - 2] + e(0, 1) * x[2 * i - 1];
+      y1 -= e(1, 0) * x[2 * i - 2] + e(1, 1) * x[2 * i - 1];
+    }
+    if (i >= 2) {
+      const Mat2& f = L_[Idx(i)].F;
+      y0 -= f(0, 0) * x[2 * i - 4] + f(0, 1) * x[2 * i - 3];
+      y1 -= f(1, 0) * x[2 * i - 4] + f(1, 1) * x[2 * i - 3];
+    }
+    const Mat2& di = L_[Idx(i)].D;
+    x[2 * i] = di(0, 0) * y0;
+    x[2 * i + 1] = di(1, 0) * y0 + di(1, 1) * y1;
   }
   for (int i = nb - 1; i >= 0; --i) {  // L^T sol = y
-    Vec2 b = sol->template segment<2>(2 * i);
-    if (i + 1 < nb) b.noalias() -= L_[Idx(i + 1)].E.transpose() * sol->template segment<2>(2 * i + 2);
-    if (i + 2 < nb) b.noalias() -= L_[Idx(i + 2)].F.transpose() * sol->template segment<2>(2 * i + 4);
-    sol->template segment<2>(2 * i) = L_[Idx(i)].D.transpose() * b;
+    double y0 = x[2 * i], y1 = x[2 * i + 1];
+    if (i + 1 < nb) {
+      const Mat2& e = L_[Idx(i + 1)].E;
+      y0 -= e(0, 0) * x[2 * i + 2] + e(1, 0) * x[2 * i + 3];
+      y1 -= e(0, 1) * x[2 * i + 2] + e(1, 1) * x[2 * i + 3];
+    }
+    if (i + 2 < nb) {
+      const Mat2& f = L_[Idx(i + 2)].F;
+      y0 -= f(0, 0) * x[2 * i + 4] + f(1, 0) * x[2 * i + 5];
+      y1 -= f(0, 1) * x[2 * i + 4] + f(1, 1) * x[2 * i + 5];
+    }
+    const Mat2& di = L_[Idx(i)].D;  // Dinv^T = [p q; 0 r]
+    x[2 * i] = di(0, 0) * y0 + di(1, 0) * y1;
+    x[2 * i + 1] = di(1, 1) * y1;
   }
   return true;
 }
@@ -980,10 +1036,6 @@ core::Status FootstepOptimiser<MC, MO>::RunLm(VarVector* x, const TimeBudget* bu
     const int nxt = 1 - cur;
     const double F_try = Evaluate(x_try_, &rows_[Idx(nxt)], nullptr);
     const double rho = model > 0.0 ? (F - F_try) / model : -1.0;
-#ifdef FS_TRACE
-    std::printf("it %d F %.9g Ftry %.9g model %.3g rho %.3f lambda %.3g |s| %.3g rows %d\n", it, F, F_try, model, rho,
-                lambda, step_norm, rows.n);
-#endif
     if (std::isfinite(F_try) && rho > 1e-3) {
       x->head(n) = x_try_.head(n);
       const double rel = (F - F_try) / (F > 0.0 ? F : 1.0);

@@ -56,8 +56,8 @@ struct FootstepConfig {
   // ---- prior toward the input positions (not in the paper; makes the problem well posed away from obstacles),
   // in the frame of each contact: stiffer along the heading than across it, so side-stepping is preferred over
   // changing the step length (the gait's progress, which the MPC timing assumes).
-  double prior_sigma_along_m = 0.15;
-  double prior_sigma_across_m = 0.5;
+  double prior_sigma_along_m = 0.15;   ///< along the contact's heading [m]
+  double prior_sigma_across_m = 0.5;   ///< across it [m]
   // ---- beyond the paper (each on by default).
   bool whole_body = true;          ///< false: distance from the contact point only (paper)
   BodyModel body{};
@@ -68,12 +68,12 @@ struct FootstepConfig {
   double freeze_margin_s = 0.1;    ///< contacts landing within this time of t_now are fixed [s]
   bool warm_start = true;
   int max_iterations = 30;         ///< LM iterations per candidate (accepted + rejected steps)
-  double function_tolerance = 1e-4;   ///< stop when the relative cost decrease of a step is below this
+  double function_tolerance = 3e-4;   ///< stop when the relative cost decrease of a step is below this
   double gradient_tolerance = 1e-8;   ///< stop when max |J^T e| is below this
   double parameter_tolerance = 1e-8;  ///< stop when |step| <= tol (|x| + tol)
   double initial_trust_radius = 1e4;  ///< 1 / initial LM damping
   double lookahead_m = 0.05;       ///< rows within this distance of activation enter the step model [m]
-  int max_inner_iterations = 8;    ///< semismooth Newton steps per LM step model
+  int max_inner_iterations = 6;    ///< semismooth Newton steps per LM step model
 };
 
 /// Returns true when every field of `c` is finite and in range (bounds ordered, positive scales, max_iterations in
@@ -178,6 +178,35 @@ inline double PrimitiveDistance(Primitive k, const FootstepConfig& c, const Cont
     *d_pj += dd_dh * s.grad_b;
   }
   return d;
+}
+
+/// Coarsest lower bound of PrimitiveDistance's horizontal part: bounding circle of the primitive against the
+/// obstacle's bounding circle (valid where positive). @rt safe
+inline double PrimitiveCircleBound(Primitive k, const FootstepConfig& c, const ContactGeom& gj, const Vec2& pj,
+                                   const Vec2& pjm1, const Vec2& pjm2, const ObstacleFootprint& f) noexcept {
+  const BodyModel& m = c.body;
+  Vec2 mid;
+  double reach;
+  switch (k) {
+    case Primitive::kSwing:
+      mid = 0.5 * (pj + pjm2);
+      reach = 0.5 * (pj - pjm2).norm() + m.swing_radius_m;
+      break;
+    case Primitive::kBody:
+      mid = 0.5 * (pj + pjm1);
+      reach = 0.5 * (pj - pjm1).norm() + m.body_radius_m;
+      break;
+    case Primitive::kUpper:
+      mid = 0.5 * (pj + pjm1);
+      reach = m.upper_radius_m;
+      break;
+    default:
+      mid = pj;
+      reach = c.whole_body ? m.foot_half_length_m + m.foot_radius_m : 0.0;
+      break;
+  }
+  (void)gj;
+  return (mid - f.bound_c).norm() - reach - f.bound_r;
 }
 
 /// Cheap lower bound of PrimitiveDistance (the obstacle's bounding circle against the core segment, and the

@@ -119,7 +119,7 @@ TEST(FootstepOptimiserCeresTest, CeresReachesTheSameOptimumFromTheSameInitialGue
 }
 
 TEST(FootstepOptimiserCeresTest, UnderTheDefaultStoppingRuleOursEndsAtTheOptimumAndCeresNoLower) {
-  const FootstepConfig cfg;  // function_tolerance 1e-4, 30 iterations
+  const FootstepConfig cfg;  // function_tolerance 3e-4, 30 iterations
   for (const Case& c : Cases()) {
     SCOPED_TRACE(c.name);
     auto opt = std::make_unique<Optimiser>();
@@ -129,7 +129,7 @@ TEST(FootstepOptimiserCeresTest, UnderTheDefaultStoppingRuleOursEndsAtTheOptimum
     std::array<Vec2, core::kMaxContacts> p{};
     for (int j = 0; j < out.count; ++j) p[static_cast<std::size_t>(j)] = opt->initial_guess(j);
     const ceres::Solver::Summary s = testing::SolveWithCeres(*opt, testing::CeresOptionsFor(cfg), &p);
-    // Ours converges within the rule (function tolerance 1e-4) to within 1e-3 of the tight optimum; Ceres' LM under
+    // Ours converges within the rule (function tolerance 3e-4) to within 1e-3 of the tight optimum; Ceres' LM under
     // the same rule ends at or above it.
     EXPECT_EQ(r.status, core::Status::kOk);
     auto ref = std::make_unique<Optimiser>();
