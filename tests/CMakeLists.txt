@@ -15,3 +15,7 @@ if(NOT STRIDER_CONTROL_ONLY)
   endif()
   add_subdirectory(bench)
 endif()
+# [deploy] (issue 8): the image deployed to a directory target, tools/deploy, CAN bring-up (label deploy), and the
+# aarch64 cross build run under qemu (label cross). Both directories return early in control-only/cross builds.
+add_subdirectory(deploy)
+add_subdirectory(cross)
