@@ -218,6 +218,22 @@ core::Status Controller::Stand(double alpha, const core::ActuatedVector& from, c
   return stand_.Compute(model_, posture, cmd);
 }
 
+void Controller::CommitFoothold(int foot, double t, const Vec3& p_WS) noexcept {
+  // The foot landed where the MPC put it (its x-y tracking is deliberately light, paper Sec. IV-A.2), which may
+  // differ from the planner's contact: record the measured foothold in both sequences so that the planner's
+  // relative-distance bounds apply to the real stance foot from now on.
+  for (core::ContactPlan* plan : {&nominal_, &planned_}) {
+    for (int k = 0; k < plan->count; ++k) {
+      core::Contact& c = plan->contact[static_cast<std::size_t>(k)];
+      if (c.foot == foot && c.t_touchdown <= t + 1e-9 && t < c.t_liftoff) {
+        c.p_WS.head<2>() = p_WS.head<2>();
+        ++plan->seq;
+        break;
+      }
+    }
+  }
+}
+
 mpc::SrbdState Controller::SnapshotState(double t) noexcept {
   mpc::SrbdState s;
   s.t = t;
@@ -249,6 +265,7 @@ void Controller::FillReference(double t, const core::MpcPlan* plan, wbc::WbcRefe
     n_stance += fr.stance ? 1 : 0;
     const Vec3 p_now = model_.FramePose(sole[i]).p;
     if (prev_stance_[i] && !fr.stance) liftoff_pos_[i] = p_now;
+    if (!prev_stance_[i] && fr.stance) CommitFoothold(f, t, p_now);
     prev_stance_[i] = fr.stance;
     ref->foot_yaw[i] = fr.yaw;
     if (fr.stance) {

@@ -121,6 +121,7 @@ class Controller {
   void KinematicInput(const TickInput& in, estimation::EstimatorInput* est_in) noexcept;
   void FillReference(double t, const core::MpcPlan* plan, wbc::WbcReference* ref) noexcept;
   mpc::SrbdState SnapshotState(double t) noexcept;
+  void CommitFoothold(int foot, double t, const core::Vec3& p_WS) noexcept;
 
   ControllerParams p_;
   MpcClient* mpc_ = nullptr;

@@ -68,6 +68,7 @@ ControllerParams DefaultParams(const core::RobotDescription& desc) {
     const double effort = desc.joints[static_cast<std::size_t>(core::kActuatedJoint[static_cast<std::size_t>(a)])].effort;
     p.stand.tau_limit(a) = effort;
     p.wbc.tau_limit(a) = effort;
+    p.wbc.qd_limit(a) = desc.joints[static_cast<std::size_t>(core::kActuatedJoint[static_cast<std::size_t>(a)])].velocity;
   }
   // Standing impedance (knee in jd units: 4x the total-knee-angle gain of the hardware table).
   const std::array<std::pair<const char*, std::pair<double, double>>, 13> stand_gains = {{

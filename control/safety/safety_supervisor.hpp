@@ -13,9 +13,12 @@
 namespace strider::safety {
 
 struct SafetyConfig {
+  // Fault thresholds are beyond the limits the controller itself respects (the WBC keeps |qd| <= 0.9 x limit), at
+  // the relative fault threshold DRACO3's actuator boards use (1.1 x limit, axon `Limits` parameters,
+  // ../shared/reference/hardware.md §3): a violation means runaway, not a hard step.
   double position_margin_rad = 0.05;   ///< measured q may exceed the URDF limits by this much
-  double velocity_factor = 1.0;        ///< measured |qd| may reach this times the URDF velocity limit
-  double torque_factor = 1.0;          ///< commanded |tau_ff| above factor x effort limit latches (after clamping)
+  double velocity_factor = 1.1;        ///< measured |qd| may reach this times the URDF velocity limit
+  double torque_factor = 1.05;         ///< commanded |tau_ff| above factor x effort limit latches (before clamping)
   double max_plan_age_s = 0.3;         ///< MPC plan older than this: hold ...
   double stale_hold_s = 0.2;           ///< ... for this long, then latch kStalePlan
   int max_consecutive_overruns = 10;   ///< tick overruns in a row before kTickOverrun

@@ -48,6 +48,9 @@ core::Status WholeBodyController::Init(const WbcConfig& config) {
   const bool ok = config.left_sole_frame >= 0 && config.right_sole_frame >= 0 && config.torso_frame >= 0 &&
                   config.mu > 0.0 && config.fz_min >= 0.0 && config.fz_max > config.fz_min &&
                   config.tau_limit.allFinite() && (config.tau_limit.array() > 0.0).all() && config.dt > 0.0 &&
+                  config.qd_limit.allFinite() && (config.qd_limit.array() > 0.0).all() &&
+                  config.velocity_limit_fraction > 0.0 && config.velocity_limit_fraction <= 1.0 &&
+                  config.velocity_horizon_s >= config.dt &&
                   config.reg_qdd > 0.0 && config.reg_force > 0.0 && (config.kd_stance.array() > 0.0).all() &&
                   (config.kd_swing.array() > 0.0).all() && (config.kp_stance.array() >= 0.0).all() &&
                   (config.kp_swing.array() >= 0.0).all();
@@ -93,7 +96,14 @@ core::Status WholeBodyController::Step(model::RobotModel& model, const WbcRefere
   const int n = nq + 3 * kCorners * ns;
   const int m_eq = 6 + 6 * ns;
   const int m_in = 5 * kCorners * ns + core::kNumActuated;
-  if (prob_.Resize(n, m_eq, m_in) != core::Status::kOk) return core::Status::kCapacityExceeded;
+  if (prob_.Resize(n, m_eq, m_in, /*with_bounds=*/true) != core::Status::kOk) return core::Status::kCapacityExceeded;
+  // Joint velocity limits as bounds on the accelerations: |qd + qdd h| <= fraction x limit (a joint already beyond
+  // it is made to decelerate).
+  for (int a = 0; a < core::kNumActuated; ++a) {
+    const double vmax = cfg_.velocity_limit_fraction * cfg_.qd_limit(a);
+    prob_.x_lower(6 + a) = (-vmax - qd(a)) / cfg_.velocity_horizon_s;
+    prob_.x_upper(6 + a) = (vmax - qd(a)) / cfg_.velocity_horizon_s;
+  }
 
   // ---- Model terms in reduced coordinates.
   model.ComputeMassMatrix(&M_);

@@ -36,6 +36,10 @@ struct WbcConfig {
   double fz_min = 2.0;      ///< minimum normal force per corner in stance [N]
   double fz_max = 600.0;    ///< maximum normal force per corner [N]
   core::ActuatedVector tau_limit = core::ActuatedVector::Constant(50.0);  ///< [N m]
+  /// Joint velocity limits [rad/s]: the QP bounds qdd so that |qd + qdd h| <= fraction x limit over the horizon h.
+  core::ActuatedVector qd_limit = core::ActuatedVector::Constant(10.0);
+  double velocity_limit_fraction = 0.9;
+  double velocity_horizon_s = 0.02;
 
   // Task weights (cost = sum w |J a + Jdot v - a_des|^2).
   double w_com = 100.0;
