@@ -1,0 +1,390 @@
+// SPDX-License-Identifier: MIT
+// strider-fw: the robot image. The same RtLoop + Controller as strider-sim against the SocketCAN joint drivers and
+// IMU (hal/socketcan), obstacles over UDP. Time: MonotonicClock on a real bus, or the bus-paced clock when the
+// other end steps its physics per command set (strider-busim; qemu). Prints one `STRIDER-FW RESULT` line.
+#include <signal.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <optional>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "control/core/fault.hpp"
+#include "control/core/status.hpp"
+#include "control/mpc/mpc_solver.hpp"
+#include "firmware/can_topology_file.hpp"
+#include "firmware/cli.hpp"
+#include "firmware/config/urdf_loader.hpp"
+#include "firmware/controller.hpp"
+#include "firmware/json_writer.hpp"
+#include "firmware/log_sink.hpp"
+#include "firmware/mpc_client.hpp"
+#include "firmware/params.hpp"
+#include "firmware/rt_loop.hpp"
+#include "firmware/rt_setup.hpp"
+#include "firmware/scenario.hpp"
+#include "firmware/version.hpp"
+#include "hal/socketcan/socketcan_joint_bus.hpp"
+#include "hal/socketcan/transport.hpp"
+#include "hal/socketcan/udp_obstacle_source.hpp"
+
+namespace strider::firmware {
+namespace {
+
+namespace sc = hal::socketcan;
+namespace fs = std::filesystem;
+
+RtLoop* g_loop = nullptr;
+void OnSignal(int) {
+  if (g_loop != nullptr) g_loop->RequestExit();
+}
+
+/// Hands the backend's own faults (bus-off, error-passive, transport failure, IMU age) to the supervisor.
+class FwObserver final : public TickObserver {
+ public:
+  explicit FwObserver(const sc::SocketCanJointBus& bus) : bus_(bus) {}
+  void OnTick(std::uint64_t, double, Mode, LogRecord*) noexcept override {}
+  void OnHalRead(std::uint64_t cycle, core::FaultSet* faults) noexcept override { bus_.LatchFaults(cycle, faults); }
+
+ private:
+  const sc::SocketCanJointBus& bus_;
+};
+
+std::vector<int> ParseFds(const std::string& list, std::size_t expected) {
+  std::vector<int> fds;
+  std::stringstream ss(list);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    std::size_t used = 0;
+    int fd = -1;
+    try {
+      fd = std::stoi(item, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used != item.size() || fd < 0) throw core::ConfigError("--bus-fds: '" + item + "' is not a file descriptor");
+    fds.push_back(fd);
+  }
+  if (fds.size() != expected)
+    throw core::ConfigError("--bus-fds: " + std::to_string(fds.size()) + " descriptors given, the topology has " +
+                            std::to_string(expected) + " buses");
+  return fds;
+}
+
+// What a fault's index names: a joint for the per-joint faults, a bus for the bus faults.
+std::string FaultTarget(const core::FaultRecord& r, const sc::SocketCanJointBus& bus) {
+  using core::FaultId;
+  switch (r.id) {
+    case FaultId::kBusOff:
+    case FaultId::kBusErrorPassive:
+    case FaultId::kHalReadError:
+      return r.index >= 0 && r.index < bus.num_buses() ? bus.interface(r.index) : std::string("-");
+    case FaultId::kJointPositionLimit:
+    case FaultId::kJointVelocityLimit:
+    case FaultId::kJointTorqueLimit:
+    case FaultId::kDriverError:
+    case FaultId::kReplyTimeout:
+    case FaultId::kNonFiniteCommand:
+      if (r.index >= 0 && r.index < core::kNumActuated) {
+        std::string s = bus.DescribeJoint(r.index);
+        for (char& c : s)
+          if (c == ' ') c = '_';
+        return s;
+      }
+      return "-";
+    default: return "-";
+  }
+}
+
+int Main(int argc, char** argv) {
+  Cli cli("strider-fw",
+          "The Strider robot image: the controller against DRACO3's SocketCAN joint drivers and IMU (or "
+          "strider-busim).");
+  cli.AddString("--config", "FILE", "controller parameter overrides (YAML; see firmware/params/default.yaml)", "");
+  cli.AddString("--topology", "FILE", "CAN bus topology (YAML)", DataDir() + "/params/can_topology.yaml");
+  cli.AddString("--interfaces", "LIST", "replace the topology's interface names, in bus order (vcan0,..,vcan4)");
+  cli.AddString("--scenario", "NAME|FILE", "stand, walk or a scenario file (its walk and duration are used)",
+                "stand");
+  cli.AddDouble("--duration", 0.0, 86400.0, "run this long [s] (0: the scenario's duration)", 0.0);
+  cli.AddString("--model", "FILE", "robot model file (URDF)", DataDir() + "/robot/draco3.urdf");
+  cli.AddChoice("--transport", {"can", "socketpair-fd"},
+                "SocketCAN interfaces, or inherited socketpair(AF_UNIX, SOCK_SEQPACKET) ends (tests)", "can");
+  cli.AddString("--bus-fds", "LIST", "with --transport socketpair-fd: one descriptor per bus, in bus order");
+  cli.AddChoice("--pace", {"auto", "bus", "wall"},
+                "loop clock: wall = CLOCK_MONOTONIC deadlines; bus = wait for the drivers' replies (strider-busim); "
+                "auto = bus for socketpair-fd, wall for can",
+                "auto");
+  cli.AddDouble("--bus-wait-ms", 1.0, 60000.0, "bus pacing: longest wait for a cycle's replies [ms]", 100.0);
+  cli.AddInt("--obstacle-port", 0, 65535, "receive obstacle datagrams on 127.0.0.1:PORT (0: none)", 0);
+  cli.AddDouble("--initial-damping-s", 0.0, 10.0,
+                "damping before the stand ramp [s] (a robot that starts standing, e.g. strider-busim's: 0.002)",
+                LoopConfig{}.damping_s);
+  cli.AddDouble("--shutdown-s", 0.0, 10.0, "damping time before the drivers are disabled [s]", 0.2);
+  cli.AddDouble("--probe-timeout", 0.1, 600.0, "start-up: wait this long for every driver and the IMU [s]", 2.0);
+  cli.AddString("--out", "DIR", "write summary.json and the per-tick log here");
+  cli.AddInt("--rt-priority", 0, 99, "SCHED_FIFO priority of the RT loop (0: SCHED_OTHER)", 0);
+  cli.AddInt("--rt-cpu", -1, 1023, "pin the RT loop to this CPU (-1: no affinity)", -1);
+  cli.AddSwitch("--require-rt", "refuse to run unless memory locking and the requested priority/affinity are granted");
+  cli.AddSwitch("--quiet", "print only the result line and errors");
+  if (!cli.Parse(argc, argv, VersionText("strider-fw"))) return 0;
+  const bool quiet = cli.on("--quiet");
+
+  // Configuration: everything is checked before any bus is opened (bad input -> exit 2).
+  const core::RobotDescription desc = config::LoadUrdf(cli.str("--model"));
+  ControllerParams params = DefaultParams(desc);
+  if (cli.given("--config")) ApplyParamsFile(cli.str("--config"), &params);
+  sc::Topology topo = LoadTopologyFile(cli.str("--topology"));
+  if (cli.given("--interfaces")) RenameInterfaces(cli.str("--interfaces"), &topo);
+  sc::ValidateAgainstRobot(topo, desc);
+  sc::ValidateGains(topo, params.stand.kp, params.stand.kd, "stand gains");
+  sc::ValidateGains(topo, params.wbc.kp_stance, params.wbc.kd_stance, "wbc stance gains");
+  sc::ValidateGains(topo, params.wbc.kp_swing, params.wbc.kd_swing, "wbc swing gains");
+  sc::ValidateGains(topo, core::ActuatedVector::Zero(), params.damping_kd, "damping gains");
+  const std::vector<sc::BusLoad> loads = sc::ComputeBusLoads(topo, params.rate_hz);
+  sc::CheckBusLoad(topo, params.rate_hz);
+  const Scenario scenario = LoadScenario(cli.str("--scenario"));
+  const double duration = cli.num("--duration") > 0.0 ? cli.num("--duration") : scenario.duration_s;
+  const bool socketpair = cli.str("--transport") == "socketpair-fd";
+  const bool bus_paced = cli.str("--pace") == "bus" || (cli.str("--pace") == "auto" && socketpair);
+  if (scenario.walk.enabled && !bus_paced)
+    throw core::ConfigError("--scenario " + scenario.name +
+                            ": walking needs the MPC worker thread in wall-clock mode, which the runtime does not "
+                            "have yet; use --pace bus (lockstep MPC) or a standing scenario");
+  if (!scenario.pushes.empty() || !scenario.obstacles.empty()) {
+    if (!quiet)
+      std::fprintf(stderr, "strider-fw: note: the scenario's pushes and obstacles are played by the world "
+                           "(strider-busim), not by the firmware\n");
+  }
+  std::vector<int> fds;
+  if (socketpair) {
+    if (!cli.given("--bus-fds")) throw core::ConfigError("--transport socketpair-fd needs --bus-fds");
+    fds = ParseFds(cli.str("--bus-fds"), topo.buses.size());
+  }
+  if (!quiet) std::fprintf(stderr, "strider-fw: worst-case bus load at %.0f Hz:\n%s", params.rate_hz,
+                           sc::DescribeLoads(loads, params.rate_hz).c_str());
+
+  // Backend.
+  sc::BackendOptions bo;
+  bo.probe_timeout_s = cli.num("--probe-timeout");
+  bo.position_margin_rad = LoopConfig{}.safety.position_margin_rad;
+  bo.max_imu_age_cycles = static_cast<std::uint32_t>(LoopConfig{}.safety.max_reply_age_cycles);
+  sc::SocketCanJointBus bus(topo, desc, bo);
+  for (std::size_t b = 0; b < topo.buses.size(); ++b) {
+    if (socketpair)
+      bus.Attach(static_cast<int>(b), std::make_unique<sc::SeqPacketTransport>(fds[b], topo.buses[b].interface,
+                                                                               topo.buses[b].fd));
+    else
+      bus.Attach(static_cast<int>(b),
+                 std::make_unique<sc::SocketCanTransport>(topo.buses[b].interface, topo.buses[b].fd));
+  }
+  std::unique_ptr<hal::ObstacleSource> obstacles;
+  if (cli.integer("--obstacle-port") > 0)
+    obstacles = std::make_unique<sc::UdpObstacleSource>(static_cast<int>(cli.integer("--obstacle-port")));
+  else
+    obstacles = std::make_unique<sc::NoObstacles>();
+  MonotonicClock wall_clock;
+  sc::BusPacedClock paced_clock(bus, static_cast<std::int64_t>(cli.num("--bus-wait-ms") * 1e6));
+  hal::Clock& clock = bus_paced ? static_cast<hal::Clock&>(paced_clock) : static_cast<hal::Clock&>(wall_clock);
+  bus.SetClock(&clock);
+
+  // Controller and MPC. Bus-paced time is virtual and advances per cycle, so the MPC is solved in the loop's thread
+  // at its node instants exactly as in lockstep simulation.
+  mpc::MpcSolver solver;
+  const core::Status ms = solver.Init(params.mpc);
+  if (ms != core::Status::kOk) throw core::ConfigError(std::string("mpc: solver init failed: ") + core::ToString(ms));
+  LockstepMpcClient mpc_client(solver, params.mpc_latency_s, params.mpc.dt);
+  Controller controller;
+  controller.Init(desc, params, &mpc_client);
+  if (scenario.walk.enabled) {
+    footstep::NominalParams w;
+    w.steps = scenario.walk.steps;
+    w.step_length_m = scenario.walk.step_length_m;
+    w.step_width_m = scenario.walk.step_width_m;
+    w.step_time_s = scenario.walk.step_time_s;
+    w.double_stance_s = 2.0 * params.mpc.dt;  // as strider-sim
+    w.start_s = scenario.walk.start_s;
+    w.start_yaw_rad = scenario.walk.heading_rad;
+    if (w.step_time_s <= w.double_stance_s + params.mpc.dt)
+      throw core::ConfigError(scenario.source + ": walk.step_time_s must exceed " +
+                              std::to_string(w.double_stance_s + params.mpc.dt) + " s (double stance + one node)");
+    controller.ScheduleWalk(w);
+  }
+  LoopConfig lc;
+  lc.rate_hz = params.rate_hz;
+  lc.duration_s = duration;
+  lc.stand_ramp_s = params.stand_ramp_s;
+  lc.damping_s = cli.num("--initial-damping-s");
+  lc.walk_after_stand = scenario.walk.enabled;
+  lc.lockstep = bus_paced;
+  std::unique_ptr<LogSink> log;
+  if (cli.given("--out")) {
+    std::error_code ec;
+    fs::create_directories(cli.str("--out"), ec);
+    if (ec) throw core::ConfigError("--out: cannot create '" + cli.str("--out") + "': " + ec.message());
+    log = std::make_unique<LogSink>();
+    log->Open(cli.str("--out"));
+    if (!bus_paced) log->StartWorker();
+  }
+
+  // Real-time set-up of this thread (the RT loop runs in it).
+  if (cli.integer("--rt-priority") > 0 || cli.integer("--rt-cpu") >= 0 || cli.on("--require-rt")) {
+    RtRequest req;
+    req.priority = static_cast<int>(cli.integer("--rt-priority"));
+    req.cpu = static_cast<int>(cli.integer("--rt-cpu"));
+    const RtGrant g = SetUpRealtimeThread(req);
+    if (!quiet) std::fprintf(stderr, "strider-fw: real-time: %s\n", g.Describe().c_str());
+    if (cli.on("--require-rt") && !g.all_granted(req)) {
+      std::fprintf(stderr, "strider-fw: --require-rt: privileges not granted:\n%s", g.errors.c_str());
+      return 1;
+    }
+  }
+
+  // Start-up: every driver answers inside its limits, the IMU talks, then motor mode.
+  const sc::StartReport start = bus.Start();
+  if (!start.ok) {
+    std::printf("STRIDER-FW RESULT rc=1 stage=start fault=%s\n", core::ToString(start.fault));
+    std::fprintf(stderr, "strider-fw: start-up failed (%s): %s; drivers left disabled\n", core::ToString(start.fault),
+                 start.Describe().c_str());
+    (void)bus.Disable();
+    return 1;
+  }
+  if (!quiet) std::fprintf(stderr, "strider-fw: %d buses, 25 drivers enabled; %s clock; scenario '%s' (%.2f s)\n",
+                           bus.num_buses(), bus_paced ? "bus-paced" : "monotonic", scenario.name.c_str(), duration);
+
+  FwObserver observer(bus);
+  RtLoop loop(hal::Hal{bus, bus, *obstacles, clock}, controller, desc, lc, log.get(), &observer);
+  g_loop = &loop;
+  struct sigaction sa {};
+  sa.sa_handler = OnSignal;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGTERM, &sa, nullptr);
+  sigaction(SIGINT, &sa, nullptr);
+  signal(SIGPIPE, SIG_IGN);
+  const int rc = loop.Run();
+  g_loop = nullptr;
+
+  // Shutdown through damping, then disable.
+  const auto period_ns = static_cast<std::int64_t>(std::llround(1e9 / params.rate_hz));
+  const core::Status sd = bus.Shutdown(clock, period_ns,
+                                       static_cast<int>(std::llround(cli.num("--shutdown-s") * params.rate_hz)),
+                                       params.damping_kd);
+  if (log) log->Stop();
+
+  // Result.
+  const LoopStats& st = loop.stats();
+  const core::FaultSet& faults = loop.faults();
+  std::ostringstream o;
+  o.precision(6);
+  o << "STRIDER-FW RESULT rc=" << rc << " mode=" << ToString(loop.mode()) << " cycles=" << st.cycles
+    << " t_s=" << static_cast<double>(st.cycles) / params.rate_hz << " walk_end_s=" << controller.walk_end_s();
+  if (faults.any()) {
+    const core::FaultRecord& f = faults.first();
+    o << " fault=" << core::ToString(f.id) << " fault_cycle=" << f.cycle << " fault_index=" << f.index
+      << " fault_target=" << FaultTarget(f, bus) << " fault_value=" << f.value;
+  } else {
+    o << " fault=none";
+  }
+  o << " faults=";
+  bool first = true;
+  for (int id = 1; id < static_cast<int>(core::FaultId::kCount); ++id) {
+    const auto fid = static_cast<core::FaultId>(id);
+    if (!faults.has(fid)) continue;
+    o << (first ? "" : ",") << core::ToString(fid) << "@" << faults.record(fid).cycle;
+    first = false;
+  }
+  if (first) o << "-";
+  std::uint64_t tx = 0, txwb = 0, rxr = 0, rxm = 0, rxu = 0, miss = 0, errf = 0, clip = 0;
+  for (int b = 0; b < bus.num_buses(); ++b) {
+    const sc::BusStats& s = bus.stats(b);
+    tx += s.tx_frames;
+    txwb += s.tx_would_block;
+    rxr += s.rx_replies;
+    rxm += s.rx_malformed;
+    rxu += s.rx_unknown_id;
+    miss += s.missed_replies;
+    errf += s.error_frames;
+    clip += s.tx_clipped;
+  }
+  o << " tx_frames=" << tx << " tx_would_block=" << txwb << " tx_clipped=" << clip << " rx_replies=" << rxr
+    << " rx_malformed=" << rxm << " rx_unknown=" << rxu << " missed_replies=" << miss << " error_frames=" << errf
+    << " imu_samples=" << bus.imu_samples() << " wait_timeouts=" << bus.wait_timeouts()
+    << " overruns=" << st.overruns << " rt_heap_allocations=" << st.rt_heap_allocations
+    << " mpc_solves=" << mpc_client.solves() << " mpc_failures=" << mpc_client.failures()
+    << " shutdown=" << (sd == core::Status::kOk ? "ok" : core::ToString(sd));
+  for (int b = 0; b < bus.num_buses(); ++b) o << " state_" << bus.interface(b) << "=" << sc::ToString(bus.stats(b).state);
+  std::printf("%s\n", o.str().c_str());
+  std::fflush(stdout);
+
+  if (cli.given("--out")) {
+    JsonWriter j;
+    j.BeginObject();
+    j.String("scenario", scenario.name);
+    j.Integer("rc", rc);
+    j.String("mode_final", ToString(loop.mode()));
+    j.Integer("cycles", static_cast<long long>(st.cycles));
+    j.Integer("rt_heap_allocations", static_cast<long long>(st.rt_heap_allocations));
+    j.BeginArray("faults");
+    for (int id = 1; id < static_cast<int>(core::FaultId::kCount); ++id) {
+      const auto fid = static_cast<core::FaultId>(id);
+      if (!faults.has(fid)) continue;
+      const core::FaultRecord& r = faults.record(fid);
+      j.BeginObject()
+          .String("id", core::ToString(fid))
+          .Integer("cycle", static_cast<long long>(r.cycle))
+          .Integer("index", r.index)
+          .String("target", FaultTarget(r, bus))
+          .Number("value", r.value)
+          .EndObject();
+    }
+    j.EndArray();
+    j.BeginArray("buses");
+    for (int b = 0; b < bus.num_buses(); ++b) {
+      const sc::BusStats& s = bus.stats(b);
+      j.BeginObject()
+          .String("interface", bus.interface(b))
+          .String("state", sc::ToString(s.state))
+          .Number("load_worst_case", loads[static_cast<std::size_t>(b)].load)
+          .Integer("tx_frames", static_cast<long long>(s.tx_frames))
+          .Integer("tx_would_block", static_cast<long long>(s.tx_would_block))
+          .Integer("tx_clipped", static_cast<long long>(s.tx_clipped))
+          .Integer("rx_replies", static_cast<long long>(s.rx_replies))
+          .Integer("rx_malformed", static_cast<long long>(s.rx_malformed))
+          .Integer("rx_unknown_id", static_cast<long long>(s.rx_unknown_id))
+          .Integer("missed_replies", static_cast<long long>(s.missed_replies))
+          .Integer("error_frames", static_cast<long long>(s.error_frames))
+          .EndObject();
+    }
+    j.EndArray();
+    j.EndObject();
+    std::ofstream(cli.str("--out") + "/summary.json") << j.str() << "\n";
+  }
+  if (rc != 0) {
+    const core::FaultRecord& f = faults.first();
+    std::fprintf(stderr, "strider-fw: fault %s at cycle %llu (%s, value %g); robot put in damping\n",
+                 core::ToString(f.id), static_cast<unsigned long long>(f.cycle), FaultTarget(f, bus).c_str(), f.value);
+  }
+  return rc;
+}
+
+}  // namespace
+}  // namespace strider::firmware
+
+int main(int argc, char** argv) {
+  try {
+    return strider::firmware::Main(argc, argv);
+  } catch (const strider::firmware::UsageError& e) {
+    std::fprintf(stderr, "%s\n", e.message.c_str());
+    return 2;
+  } catch (const strider::core::ConfigError& e) {
+    std::fprintf(stderr, "strider-fw: %s\n", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "strider-fw: error: %s\n", e.what());
+    return 1;
+  }
+}
