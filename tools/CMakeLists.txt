@@ -1,2 +1,5 @@
 # SPDX-License-Identifier: MIT
 # Offline tools (plots, CAN-side simulator, jitter tool).
+
+# ---- [can] (issue 7): strider-busim, the CAN-side simulator (tools/busim) ----
+add_subdirectory(busim)

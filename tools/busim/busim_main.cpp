@@ -1,0 +1,188 @@
+// SPDX-License-Identifier: MIT
+// strider-busim: DRACO3 seen from the CAN side. ODE physics behind emulated joint drivers and the IMU node on
+// SocketCAN interfaces (can0.. / vcan0..) or inherited socketpair descriptors, with fault injection; obstacle
+// states over UDP on 127.0.0.1. Prints one `STRIDER-BUSIM RESULT key=value ...` line when the session ends.
+#include <signal.h>
+
+#include <cstdio>
+#include <memory>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "control/core/status.hpp"
+#include "control/model/knee_coupling.hpp"
+#include "control/model/robot_model.hpp"
+#include "firmware/can_topology_file.hpp"
+#include "firmware/cli.hpp"
+#include "firmware/config/urdf_loader.hpp"
+#include "firmware/params.hpp"
+#include "firmware/scenario.hpp"
+#include "firmware/version.hpp"
+#include "hal/socketcan/transport.hpp"
+#include "sim_hal/world/world.hpp"
+#include "tools/busim/bus_simulator.hpp"
+
+namespace strider::busim {
+namespace {
+
+namespace sc = hal::socketcan;
+
+void OnSignal(int) { BusSimulator::RequestStop(); }
+
+std::vector<int> ParseFds(const std::string& list, std::size_t expected) {
+  std::vector<int> fds;
+  std::stringstream ss(list);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    std::size_t used = 0;
+    int fd = -1;
+    try {
+      fd = std::stoi(item, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used != item.size() || fd < 0) throw core::ConfigError("--bus-fds: '" + item + "' is not a file descriptor");
+    fds.push_back(fd);
+  }
+  if (fds.size() != expected)
+    throw core::ConfigError("--bus-fds: " + std::to_string(fds.size()) + " descriptors given, the topology has " +
+                            std::to_string(expected) + " buses");
+  return fds;
+}
+
+// The nominal stance with both soles flat on z = 0 and their midpoint at the origin (the same placement as
+// strider-sim's, so the firmware's estimator start-up assumption holds).
+void InitialState(const core::RobotDescription& desc, const core::ActuatedVector& posture, core::ConfigVector* q,
+                  core::VelocityVector* v) {
+  model::RobotModel m;
+  if (m.Init(desc) != core::Status::kOk) throw core::ConfigError(std::string(m.init_error()));
+  model::ReducedConfigVector qr = model::ReducedConfigVector::Zero();
+  qr(6) = 1.0;
+  qr.tail<core::kNumActuated>() = posture;
+  core::ConfigVector q0 = model::ExpandConfiguration(qr);
+  (void)m.Update(q0);
+  const core::Vec3 l = m.FramePose(m.FrameIndex("l_foot_contact")).p;
+  const core::Vec3 r = m.FramePose(m.FrameIndex("r_foot_contact")).p;
+  q0.head<3>() = -0.5 * (l + r);
+  *q = q0;
+  v->setZero();
+}
+
+int Main(int argc, char** argv) {
+  firmware::Cli cli("strider-busim",
+                    "DRACO3 from the CAN side: ODE physics behind emulated joint drivers and an IMU node, stepped once "
+                    "per received command set, with fault injection.");
+  cli.AddString("--topology", "FILE", "CAN topology (YAML)", firmware::DataDir() + "/params/can_topology.yaml");
+  cli.AddString("--interfaces", "LIST", "replace the topology's interface names, in bus order (e.g. vcan0,..,vcan4)");
+  cli.AddChoice("--transport", {"can", "socketpair-fd"}, "SocketCAN interfaces, or inherited socketpair ends", "can");
+  cli.AddString("--bus-fds", "LIST", "with --transport socketpair-fd: one descriptor per bus, in bus order");
+  cli.AddString("--model", "FILE", "robot model file (URDF)", firmware::DataDir() + "/robot/draco3.urdf");
+  cli.AddString("--config", "FILE", "controller parameter file (rate and nominal stance)", "");
+  cli.AddString("--scenario", "NAME|FILE", "scenario whose pushes and obstacles the world plays", "stand");
+  cli.AddString("--faults", "FILE", "fault injection plan (YAML, tools/busim/README.md)");
+  cli.AddString("--fault", "SPEC", "fault(s) KIND:TARGET@START_S[+DURATION_S][,key=value] separated by ';'");
+  cli.AddInt("--seed", 0, 4294967295LL, "seed of the fault injection's random choices", 1);
+  cli.AddInt("--obstacle-port", 0, 65535, "send obstacle datagrams to 127.0.0.1:PORT (0: off)", 0);
+  cli.AddDouble("--idle-exit", 0.1, 3600.0, "end the session after this long without a frame [s]", 30.0);
+  cli.AddDouble("--quiet-ms", 1.0, 10000.0, "step an incomplete command set after this quiet time [ms]", 50.0);
+  cli.AddDouble("--duration", 0.0, 3600.0, "simulated time limit [s] (0: none)", 0.0);
+  cli.AddSwitch("--imu-noise", "add seeded IMU noise and bias");
+  cli.AddSwitch("--quiet", "print only the result line and errors");
+  if (!cli.Parse(argc, argv, firmware::VersionText("strider-busim"))) return 0;
+
+  sc::Topology topo = firmware::LoadTopologyFile(cli.str("--topology"));
+  if (cli.given("--interfaces")) firmware::RenameInterfaces(cli.str("--interfaces"), &topo);
+  const core::RobotDescription desc = config::LoadUrdf(cli.str("--model"));
+  firmware::ControllerParams params = firmware::DefaultParams(desc);
+  if (cli.given("--config")) firmware::ApplyParamsFile(cli.str("--config"), &params);
+  const firmware::Scenario scenario = firmware::LoadScenario(cli.str("--scenario"));
+  std::vector<FaultSpec> faults;
+  if (cli.given("--faults")) faults = LoadFaultFile(cli.str("--faults"));
+  if (cli.given("--fault")) {
+    const auto more = ParseFaultFlags(cli.str("--fault"));
+    faults.insert(faults.end(), more.begin(), more.end());
+  }
+
+  sim::WorldConfig wc;
+  wc.step_s = 1.0 / params.rate_hz;
+  wc.seed = static_cast<std::uint64_t>(cli.integer("--seed"));
+  wc.imu.enabled = cli.on("--imu-noise");
+  for (const auto& p : scenario.pushes) {
+    if (wc.num_pushes >= sim::kMaxPushes) throw core::ConfigError(scenario.source + ": too many pushes");
+    wc.pushes[static_cast<std::size_t>(wc.num_pushes++)] = sim::PushSpec{p.at_s, p.duration_s, p.force_n};
+  }
+  for (const auto& o : scenario.obstacles) {
+    sim::ObstacleSpec s;
+    s.shape = o.shape;
+    s.size = o.size;
+    s.start_W = o.start_xyz;
+    s.stop_W = o.stop_xyz;
+    s.move_start_s = o.move_start_s;
+    s.move_duration_s = o.move_duration_s;
+    wc.obstacles[static_cast<std::size_t>(wc.num_obstacles++)] = s;
+  }
+  sim::World world(desc, wc);
+  core::ConfigVector q0;
+  core::VelocityVector v0;
+  InitialState(desc, params.posture, &q0, &v0);
+  if (world.SetState(q0, v0) != core::Status::kOk)
+    throw core::ConfigError("busim: cannot place the robot: " + std::string(world.last_error()));
+
+  BusimConfig bc;
+  bc.seed = static_cast<std::uint64_t>(cli.integer("--seed"));
+  bc.obstacle_port = static_cast<int>(cli.integer("--obstacle-port"));
+  bc.idle_exit_s = cli.num("--idle-exit");
+  bc.quiet_s = cli.num("--quiet-ms") * 1e-3;
+  if (cli.num("--duration") > 0.0) bc.max_sim_s = cli.num("--duration");
+  BusSimulator busim(topo, world, faults, bc);
+
+  if (cli.str("--transport") == "socketpair-fd") {
+    if (!cli.given("--bus-fds")) throw core::ConfigError("--transport socketpair-fd needs --bus-fds");
+    const std::vector<int> fds = ParseFds(cli.str("--bus-fds"), topo.buses.size());
+    for (std::size_t b = 0; b < fds.size(); ++b)
+      busim.Attach(static_cast<int>(b), std::make_unique<sc::SeqPacketTransport>(fds[b], topo.buses[b].interface,
+                                                                                 topo.buses[b].fd));
+  } else {
+    for (std::size_t b = 0; b < topo.buses.size(); ++b)
+      busim.Attach(static_cast<int>(b),
+                   std::make_unique<sc::SocketCanTransport>(topo.buses[b].interface, topo.buses[b].fd));
+  }
+
+  struct sigaction sa {};
+  sa.sa_handler = OnSignal;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGTERM, &sa, nullptr);
+  sigaction(SIGINT, &sa, nullptr);
+  signal(SIGPIPE, SIG_IGN);
+
+  if (!cli.on("--quiet")) {
+    std::fprintf(stderr, "strider-busim: %zu buses (%s..%s), %zu fault(s), step %.4f s, bus-paced\n",
+                 topo.buses.size(), topo.buses.front().interface.c_str(), topo.buses.back().interface.c_str(),
+                 faults.size(), wc.step_s);
+  }
+  const int rc = busim.Run();
+  std::printf("%s\n", busim.ResultLine().c_str());
+  std::fflush(stdout);
+  if (rc != 0) std::fprintf(stderr, "strider-busim: the simulated world diverged at step %lld\n",
+                            static_cast<long long>(busim.result().steps));
+  return rc;
+}
+
+}  // namespace
+}  // namespace strider::busim
+
+int main(int argc, char** argv) {
+  try {
+    return strider::busim::Main(argc, argv);
+  } catch (const strider::firmware::UsageError& e) {
+    std::fprintf(stderr, "%s\n", e.message.c_str());
+    return 2;
+  } catch (const strider::core::ConfigError& e) {
+    std::fprintf(stderr, "strider-busim: %s\n", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "strider-busim: error: %s\n", e.what());
+    return 1;
+  }
+}
