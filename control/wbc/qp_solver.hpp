@@ -28,15 +28,15 @@ enum class QpActive : std::uint8_t {
 /// Why Solve() returned what it returned (finer than Status, for logs and tests).
 enum class QpDetail : std::uint8_t {
   kNone = 0,
-  kBadSize,                  ///< a size exceeds the capacity or the sizes are inconsistent     (kInvalidInput)
-  kNonFinite,                ///< NaN/Inf in H, g, A, b; NaN bound; lower = +inf or upper = -inf (kInvalidInput)
-  kBoundsInverted,           ///< lower > upper for a row or a variable                         (kInvalidInput)
-  kNotSymmetric,             ///< H differs from H^T by more than the symmetry tolerance         (kInvalidInput)
-  kNotPositiveDefinite,      ///< a Cholesky pivot of H is below the positive-definiteness floor (kInvalidInput)
-  kInconsistentEqualities,   ///< the equalities (incl. lower == upper rows) contradict each other (kInfeasible)
-  kInfeasibleConstraints,    ///< no point satisfies the inequalities together with the equalities (kInfeasible)
-  kNumerical,                ///< a non-finite value appeared during the iterations             (kSolverFailure)
-  kIterationLimit,           ///< max_iterations active-set changes were made                   (kIterationLimit)
+  kBadSize,                 ///< a size exceeds the capacity or the sizes are inconsistent     (kInvalidInput)
+  kNonFinite,               ///< NaN/Inf in H, g, A, b; NaN bound; lower = +inf or upper = -inf (kInvalidInput)
+  kBoundsInverted,          ///< lower > upper for a row or a variable                         (kInvalidInput)
+  kNotSymmetric,            ///< H differs from H^T by more than the symmetry tolerance         (kInvalidInput)
+  kNotPositiveDefinite,     ///< a Cholesky pivot of H is below the positive-definiteness floor (kInvalidInput)
+  kInconsistentEqualities,  ///< the equalities (incl. lower == upper rows) contradict each other (kInfeasible)
+  kInfeasibleConstraints,   ///< no point satisfies the inequalities together with the equalities (kInfeasible)
+  kNumerical,               ///< a non-finite value appeared during the iterations             (kSolverFailure)
+  kIterationLimit,          ///< max_iterations active-set changes were made                   (kIterationLimit)
 };
 
 /// Solver settings. Tolerances act on row-normalised constraints (a / |a|, b / |a|), so they are distances in x.
@@ -57,13 +57,16 @@ struct QpSolverConfig {
 };
 
 namespace qp_detail {
+// Storage capacity of a buffer that may hold 0 rows: Eigen's zero-capacity types trip its debug assertions, so a
+// capacity of 0 is stored as 1 (the runtime size is still checked against the template capacity).
+constexpr int StorageCap(int capacity) { return capacity > 0 ? capacity : 1; }
 // Row-major storage for constraint matrices (rows are what the solver reads); Eigen needs column-major when the
 // matrix can only have one column.
 template <int MaxRows, int MaxCols>
-using RowsMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, (MaxCols == 1 ? Eigen::ColMajor : Eigen::RowMajor),
-                                 MaxRows, MaxCols>;
+using RowsMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic,
+                                 (MaxCols == 1 ? Eigen::ColMajor : Eigen::RowMajor), StorageCap(MaxRows), MaxCols>;
 template <int MaxRows>
-using Vector = Eigen::Matrix<double, Eigen::Dynamic, 1, Eigen::ColMajor, MaxRows, 1>;
+using Vector = Eigen::Matrix<double, Eigen::Dynamic, 1, Eigen::ColMajor, StorageCap(MaxRows), 1>;
 template <int MaxN>
 using SquareMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColMajor, MaxN, MaxN>;
 }  // namespace qp_detail
@@ -83,13 +86,13 @@ struct QpProblem {
   using IneqMatrix = qp_detail::RowsMatrix<MaxIneq, MaxVars>;
   using IneqVector = qp_detail::Vector<MaxIneq>;
 
-  HessianMatrix H;   ///< (n x n) symmetric positive definite; both triangles must be filled
-  VarVector g;       ///< (n)
-  EqMatrix A_eq;     ///< (m_eq x n)
-  EqVector b_eq;     ///< (m_eq)
-  IneqMatrix A_in;   ///< (m_in x n)
-  IneqVector lower;  ///< (m_in), may be -inf (not NaN, not +inf)
-  IneqVector upper;  ///< (m_in), may be +inf (not NaN, not -inf); lower <= upper
+  HessianMatrix H;    ///< (n x n) symmetric positive definite; both triangles must be filled
+  VarVector g;        ///< (n)
+  EqMatrix A_eq;      ///< (m_eq x n)
+  EqVector b_eq;      ///< (m_eq)
+  IneqMatrix A_in;    ///< (m_in x n)
+  IneqVector lower;   ///< (m_in), may be -inf (not NaN, not +inf)
+  IneqVector upper;   ///< (m_in), may be +inf (not NaN, not -inf); lower <= upper
   VarVector x_lower;  ///< (n) or empty for no variable bounds; may be -inf
   VarVector x_upper;  ///< (n) or empty for no variable bounds; may be +inf
 
@@ -123,17 +126,17 @@ struct QpProblem {
 /// with y_in_i <= 0 when the lower bound of row i is active, >= 0 when the upper is, 0 when inactive.
 template <int MaxVars, int MaxEq, int MaxIneq>
 struct QpSolution {
-  qp_detail::Vector<MaxVars> x;        ///< (n) the minimiser (kOk); the last iterate otherwise
-  qp_detail::Vector<MaxEq> y_eq;       ///< (m_eq) multipliers of A_eq x = b_eq
-  qp_detail::Vector<MaxIneq> y_in;     ///< (m_in) multipliers of the rows of A_in
-  qp_detail::Vector<MaxVars> y_bound;  ///< (n, or 0 without variable bounds) multipliers of the variable bounds
-  std::array<QpActive, MaxEq> active_eq{};      ///< [m_eq] kEquality or kRedundant
-  std::array<QpActive, MaxIneq> active_in{};    ///< [m_in] working-set role of each row of A_in
+  qp_detail::Vector<MaxVars> x;               ///< (n) the minimiser (kOk); the last iterate otherwise
+  qp_detail::Vector<MaxEq> y_eq;              ///< (m_eq) multipliers of A_eq x = b_eq
+  qp_detail::Vector<MaxIneq> y_in;            ///< (m_in) multipliers of the rows of A_in
+  qp_detail::Vector<MaxVars> y_bound;         ///< (n, or 0 without variable bounds) multipliers of the variable bounds
+  std::array<QpActive, MaxEq> active_eq{};    ///< [m_eq] kEquality or kRedundant
+  std::array<QpActive, MaxIneq> active_in{};  ///< [m_in] working-set role of each row of A_in
   std::array<QpActive, MaxVars> active_bound{};  ///< [n] working-set role of each variable bound
-  int num_active = 0;       ///< constraints in the final working set (equalities included), <= n
-  int iterations = 0;       ///< active-set changes (adds + drops) after the equality phase
-  double objective = 0.0;   ///< 1/2 x^T H x + g^T x at x
-  bool warm_started = false;  ///< the previous working set was used
+  int num_active = 0;                            ///< constraints in the final working set (equalities included), <= n
+  int iterations = 0;                            ///< active-set changes (adds + drops) after the equality phase
+  double objective = 0.0;                        ///< 1/2 x^T H x + g^T x at x
+  bool warm_started = false;                     ///< the previous working set was used
   QpDetail detail = QpDetail::kNone;
 };
 
@@ -214,19 +217,19 @@ class QpSolver {
   Index m_in_ = 0;
   bool bounds_ = false;
 
-  Matrix J_;      // (n x n) J = L^-T Q; columns [0, q) span the working set (Goldfarb-Idnani's J1), rest J2
-  Matrix R_;      // (q x q) upper triangular, L^-1 N = Q [R; 0] for the working-set normals N
-  Index q_ = 0;   // working-set size
-  VarVector x_;   // current primal iterate
-  VarVector u_;   // (q) multipliers of the working set (normalised constraints)
-  VarVector d_;   // (n) J^T n+ for the constraint being added
-  VarVector z_;   // (n) primal step direction
-  VarVector r_;   // (q) negative dual step direction
-  VarVector w_;   // (n) scratch
+  Matrix J_;       // (n x n) J = L^-T Q; columns [0, q) span the working set (Goldfarb-Idnani's J1), rest J2
+  Matrix R_;       // (q x q) upper triangular, L^-1 N = Q [R; 0] for the working-set normals N
+  Index q_ = 0;    // working-set size
+  VarVector x_;    // current primal iterate
+  VarVector u_;    // (q) multipliers of the working set (normalised constraints)
+  VarVector d_;    // (n) J^T n+ for the constraint being added
+  VarVector z_;    // (n) primal step direction
+  VarVector r_;    // (q) negative dual step direction
+  VarVector w_;    // (n) scratch
   VarVector nrm_;  // (n) scratch: a normalised constraint normal
   VarVector hv_;   // (n) Householder vector
-  qp_detail::Vector<MaxIneq> s_;  // (m_in) A_in x
-  std::array<int, MaxVars> active_id_{};           // working set, in factorisation order
+  qp_detail::Vector<MaxIneq> s_;                    // (m_in) A_in x
+  std::array<int, MaxVars> active_id_{};            // working set, in factorisation order
   std::array<std::int8_t, MaxVars> active_sign_{};  // +1: n = a/|a| (lower side, equality); -1: n = -a/|a|
   std::array<double, MaxEq + MaxIneq> inv_norm_{};  // 1/|a| per row of A_eq, A_in (0 for a zero row)
   // Non-zero pattern of sparse rows: count (-1 for a dense row) and column indices.
@@ -263,7 +266,7 @@ QpSolver<MaxVars, MaxEq, MaxIneq>::QpSolver(const QpSolverConfig& config) noexce
   w_.setZero(MaxVars);
   nrm_.setZero(MaxVars);
   hv_.setZero(MaxVars);
-  s_.setZero(MaxIneq);
+  s_.setZero(qp_detail::StorageCap(MaxIneq));
 }
 
 namespace qp_detail {
@@ -425,7 +428,7 @@ double QpSolver<MaxVars, MaxEq, MaxIneq>::NormalisedRhs(int id, int sign, const 
 // n^T x - b for the normalised constraint: >= 0 when satisfied (inequality), = 0 for an equality.
 template <int MaxVars, int MaxEq, int MaxIneq>
 double QpSolver<MaxVars, MaxEq, MaxIneq>::NormalisedResidual(int id, int sign, const Problem& p,
-                                                           const VarVector& x) const noexcept {
+                                                             const VarVector& x) const noexcept {
   const Index k = id;
   if (k < m_eq_) return (p.A_eq.row(k).dot(x.head(n_)) - p.b_eq[k]) * inv_norm_[static_cast<std::size_t>(k)];
   if (k < m_eq_ + m_in_) {
@@ -653,7 +656,7 @@ bool QpSolver<MaxVars, MaxEq, MaxIneq>::FindMostViolated(const Problem& p, int* 
       const double u = p.upper[i];
       if (l == u) continue;
       const double inv = inv_norm_[k];
-      if (inv == 0.0) continue;  // zero row: checked once in Solve()
+      if (inv == 0.0) continue;             // zero row: checked once in Solve()
       const double lo = (s_[i] - l) * inv;  // -inf bounds give +inf: never violated
       if (lo < -ftol * (1.0 + std::fabs(l) * inv) && -lo > worst) {
         worst = -lo;
@@ -751,8 +754,8 @@ Status QpSolver<MaxVars, MaxEq, MaxIneq>::Solve(const Problem& p, Solution* out)
   // Warm start: the previous working set's inequalities enter as if they were equalities; then constraints with
   // negative multipliers leave (most negative first) until the pair (x, working set) is dual feasible, which is all
   // the dual method needs to continue from step 1.
-  const bool warm = config_.warm_start && warm_valid_ && warm_n_ == n_ && warm_m_eq_ == m_eq_ &&
-                    warm_m_in_ == m_in_ && warm_bounds_ == bounds_;
+  const bool warm = config_.warm_start && warm_valid_ && warm_n_ == n_ && warm_m_eq_ == m_eq_ && warm_m_in_ == m_in_ &&
+                    warm_bounds_ == bounds_;
   if (warm) {
     out->warm_started = true;
     for (int w = 0; w < warm_q_; ++w) {
@@ -821,7 +824,7 @@ Status QpSolver<MaxVars, MaxEq, MaxIneq>::Solve(const Problem& p, Solution* out)
       continue;
     }
     refined = false;
-    double u_plus = 0.0;  // multiplier of the constraint being added (u+_{q+1} in the paper)
+    double u_plus = 0.0;      // multiplier of the constraint being added (u+_{q+1} in the paper)
     ComputeD(pid, psign, p);  // kept current through drops by DropFromWorkingSet
     for (;;) {
       if (iterations >= config_.max_iterations) {
@@ -919,7 +922,8 @@ Status QpSolver<MaxVars, MaxEq, MaxIneq>::Finish(const Problem& p, Solution* out
     const State st = state_[static_cast<std::size_t>(i)];
     out->active_eq[static_cast<std::size_t>(i)] = st == State::kRedundant ? QpActive::kRedundant : QpActive::kEquality;
   }
-  for (Index i = 0; i < m_in_; ++i) out->active_in[static_cast<std::size_t>(i)] = state_[static_cast<std::size_t>(m_eq_ + i)];
+  for (Index i = 0; i < m_in_; ++i)
+    out->active_in[static_cast<std::size_t>(i)] = state_[static_cast<std::size_t>(m_eq_ + i)];
   if (bounds_) {
     for (Index j = 0; j < n; ++j) {
       out->active_bound[static_cast<std::size_t>(j)] = state_[static_cast<std::size_t>(m_eq_ + m_in_ + j)];

@@ -94,8 +94,8 @@ class QpTnlp : public Ipopt::TNLP {
     }
     return true;
   }
-  void finalize_solution(Ipopt::SolverReturn, Index n, const Number* x, const Number* z_l, const Number* z_u,
-                         Index m, const Number*, const Number* lambda, Number obj, const Ipopt::IpoptData*,
+  void finalize_solution(Ipopt::SolverReturn, Index n, const Number* x, const Number* z_l, const Number* z_u, Index m,
+                         const Number*, const Number* lambda, Number obj, const Ipopt::IpoptData*,
                          Ipopt::IpoptCalculatedQuantities*) override {
     out_->x = Eigen::Map<const Eigen::VectorXd>(x, n);
     const Eigen::VectorXd lam = Eigen::Map<const Eigen::VectorXd>(lambda, m);

@@ -9,12 +9,12 @@
 namespace strider::wbc::test {
 
 struct IpoptResult {
-  bool solved = false;        ///< Solve_Succeeded or Solved_To_Acceptable_Level
-  bool infeasible = false;    ///< Ipopt reported the problem locally infeasible
-  int status = 0;             ///< Ipopt::ApplicationReturnStatus
+  bool solved = false;      ///< Solve_Succeeded or Solved_To_Acceptable_Level
+  bool infeasible = false;  ///< Ipopt reported the problem locally infeasible
+  int status = 0;           ///< Ipopt::ApplicationReturnStatus
   int iterations = 0;
   Eigen::VectorXd x;
-  Eigen::VectorXd y_eq;       ///< same sign convention as QpSolution (H x + g + A^T y + y_bound = 0)
+  Eigen::VectorXd y_eq;  ///< same sign convention as QpSolution (H x + g + A^T y + y_bound = 0)
   Eigen::VectorXd y_in;
   Eigen::VectorXd y_bound;
   double objective = 0.0;

@@ -5,17 +5,18 @@
 #include <cstdio>
 #include <cstdlib>
 
-#define eigen_assert(x)                                          \
-  do {                                                           \
-    if (!(x)) {                                                  \
-      std::fprintf(stderr, "eigen_assert failed: %s\n", #x);     \
-      std::abort();                                              \
-    }                                                            \
+#define eigen_assert(x)                                      \
+  do {                                                       \
+    if (!(x)) {                                              \
+      std::fprintf(stderr, "eigen_assert failed: %s\n", #x); \
+      std::abort();                                          \
+    }                                                        \
   } while (false)
 #define EIGEN_RUNTIME_NO_MALLOC
 
-#include <Eigen/Core>
 #include <gtest/gtest.h>
+
+#include <Eigen/Core>
 
 #include "tests/control/wbc/qp_no_alloc_common.hpp"
 

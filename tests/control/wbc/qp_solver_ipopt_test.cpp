@@ -32,7 +32,9 @@ constexpr double kYTol = 1e-5;
 bool MultipliersUnique(const DenseQp& qp, const Eigen::VectorXd& x) {
   Eigen::MatrixXd N(qp.m_eq() + qp.m_in() + (qp.has_bounds() ? qp.n() : 0), qp.n());
   int rows = 0;
-  auto near = [](double v, double b, double nrm) { return std::isfinite(b) && std::fabs(v - b) / nrm <= 1e-7 * (1.0 + std::fabs(b) / nrm); };
+  auto near = [](double v, double b, double nrm) {
+    return std::isfinite(b) && std::fabs(v - b) / nrm <= 1e-7 * (1.0 + std::fabs(b) / nrm);
+  };
   for (int i = 0; i < qp.m_eq(); ++i) N.row(rows++) = qp.A_eq.row(i).normalized();
   for (int i = 0; i < qp.m_in(); ++i) {
     const double nrm = qp.A_in.row(i).norm();
@@ -40,7 +42,8 @@ bool MultipliersUnique(const DenseQp& qp, const Eigen::VectorXd& x) {
     if (near(v, qp.lower[i], nrm) || near(v, qp.upper[i], nrm)) N.row(rows++) = qp.A_in.row(i) / nrm;
   }
   for (int j = 0; qp.has_bounds() && j < qp.n(); ++j) {
-    if (near(x[j], qp.x_lower[j], 1.0) || near(x[j], qp.x_upper[j], 1.0)) N.row(rows++) = Eigen::RowVectorXd::Unit(qp.n(), j);
+    if (near(x[j], qp.x_lower[j], 1.0) || near(x[j], qp.x_upper[j], 1.0))
+      N.row(rows++) = Eigen::RowVectorXd::Unit(qp.n(), j);
   }
   if (rows == 0) return true;
   if (rows > qp.n()) return false;
@@ -115,10 +118,11 @@ void CheckAgainstIpopt(const DenseQp& qp, Solver* solver, Stats* stats) {
 }
 
 void Print(const char* what, const Stats& s) {
-  std::printf("[%s] %d QPs: max |dx| %.2e, max |df| %.2e, max |dy| %.2e (%d with unique multipliers), max KKT %.2e, "
-              "max iterations %d, max active %d\n",
-              what, s.problems, s.max_x_dev, s.max_f_dev, s.max_y_dev, s.unique_multipliers, s.max_kkt,
-              s.max_iterations, s.max_active);
+  std::printf(
+      "[%s] %d QPs: max |dx| %.2e, max |df| %.2e, max |dy| %.2e (%d with unique multipliers), max KKT %.2e, "
+      "max iterations %d, max active %d\n",
+      what, s.problems, s.max_x_dev, s.max_f_dev, s.max_y_dev, s.unique_multipliers, s.max_kkt, s.max_iterations,
+      s.max_active);
 }
 
 TEST(QpSolverIpoptTest, SmallRandomProblemsMatchIpopt) {

@@ -212,7 +212,7 @@ TEST(QpSolverTest, InconsistentEqualitiesAreInfeasible) {
   qp.H = Eigen::Matrix3d::Identity();
   qp.g = Eigen::Vector3d::Zero();
   qp.A_eq.resize(3, 3);
-  qp.A_eq << 1, 2, 3, 0, 1, 1, 1, 3, 4;  // row 3 = row 1 + row 2 ...
+  qp.A_eq << 1, 2, 3, 0, 1, 1, 1, 3, 4;      // row 3 = row 1 + row 2 ...
   qp.b_eq = Eigen::Vector3d(1.0, 2.0, 3.5);  // ... but 1 + 2 != 3.5
   qp.A_in.resize(0, 3);
   Small h;

@@ -8,10 +8,10 @@
 #include <cmath>
 #include <limits>
 #include <random>
-
-#include "control/core/status.hpp"
 #include <string>
 #include <vector>
+
+#include "control/core/status.hpp"
 
 namespace strider::wbc::test {
 
@@ -29,8 +29,8 @@ struct DenseQp {
   Eigen::VectorXd upper;
   Eigen::VectorXd x_lower;
   Eigen::VectorXd x_upper;
-  Eigen::VectorXd x_feasible;  ///< the point the constraints were built around
-  bool degenerate = false;     ///< by construction the multipliers need not be unique (dependent active rows)
+  Eigen::VectorXd x_feasible;     ///< the point the constraints were built around
+  bool degenerate = false;        ///< by construction the multipliers need not be unique (dependent active rows)
   std::vector<int> duplicate_of;  ///< per row of A_in: the earlier row it repeats (scaled), or -1
   std::string name;
 
@@ -104,11 +104,11 @@ class QpGenerator {
 
   struct DenseOptions {
     bool bounds = false;
-    double p_equal_row = 0.0;    ///< probability that an inequality row has lower == upper
-    double p_fixed_var = 0.0;    ///< probability that a variable bound is fixed (x_lower == x_upper)
-    double p_duplicate = 0.0;    ///< probability that a row repeats an earlier row (degenerate)
+    double p_equal_row = 0.0;  ///< probability that an inequality row has lower == upper
+    double p_fixed_var = 0.0;  ///< probability that a variable bound is fixed (x_lower == x_upper)
+    double p_duplicate = 0.0;  ///< probability that a row repeats an earlier row (degenerate)
     double cond = 1e3;
-    double pull = 3.0;           ///< distance of the unconstrained minimiser from the feasible point (x scale)
+    double pull = 3.0;  ///< distance of the unconstrained minimiser from the feasible point (x scale)
   };
 
   /// A random dense feasible QP: constraints are built around a random point x0 (so x0 is feasible), the
@@ -314,8 +314,10 @@ inline KktReport CheckKkt(const DenseQp& qp, const Eigen::VectorXd& x, const Eig
   auto side = [&rep](double ax, double lo, double up, double y, double row_norm) {
     const double nrm = std::max(row_norm, 1e-300);
     const double viol = std::max({0.0, lo - ax, ax - up}) / nrm;
-    rep.primal = std::max(rep.primal, viol / (1.0 + std::max(std::isfinite(lo) ? std::fabs(lo) : 0.0,
-                                                               std::isfinite(up) ? std::fabs(up) : 0.0) / nrm));
+    rep.primal = std::max(
+        rep.primal,
+        viol /
+            (1.0 + std::max(std::isfinite(lo) ? std::fabs(lo) : 0.0, std::isfinite(up) ? std::fabs(up) : 0.0) / nrm));
     if (y < 0.0) {  // lower side
       const double slack = std::isfinite(lo) ? std::fabs(ax - lo) / nrm : kInf;
       rep.complementarity = std::max(rep.complementarity, -y * nrm * std::min(slack, 1e300));
