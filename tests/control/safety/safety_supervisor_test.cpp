@@ -96,20 +96,22 @@ TEST_F(SafetySupervisorTest, PositionBelowTheLowerLimitLatches) {
 
 TEST_F(SafetySupervisorTest, VelocityLimitIsOnTheMagnitude) {
   const int a = 3;
-  joints_.joint[a].qd = -VelocityLimit(a);  // at the limit: fine
+  const double limit = cfg_.velocity_factor * VelocityLimit(a);  // the actuator boards' relative threshold
+  joints_.joint[a].qd = -limit;                                   // at the threshold: fine
   EXPECT_FALSE(Check(1));
-  joints_.joint[a].qd = -VelocityLimit(a) - 0.5;
+  joints_.joint[a].qd = -limit - 0.5;
   EXPECT_TRUE(Check(2));
-  ExpectOnly(FaultId::kJointVelocityLimit, 2, a, -VelocityLimit(a) - 0.5);
+  ExpectOnly(FaultId::kJointVelocityLimit, 2, a, -limit - 0.5);
 }
 
 TEST_F(SafetySupervisorTest, CommandedTorqueAboveTheEffortLatches) {
   const int a = 20;
-  cmd_.joint[a].tau_ff = Effort(a);  // at the limit: fine
+  const double limit = cfg_.torque_factor * Effort(a);
+  cmd_.joint[a].tau_ff = limit;  // at the threshold: fine
   EXPECT_FALSE(Check(5));
-  cmd_.joint[a].tau_ff = -(Effort(a) + 0.25);
+  cmd_.joint[a].tau_ff = -(limit + 0.25);
   EXPECT_TRUE(Check(6));
-  ExpectOnly(FaultId::kJointTorqueLimit, 6, a, -(Effort(a) + 0.25));
+  ExpectOnly(FaultId::kJointTorqueLimit, 6, a, -(limit + 0.25));
 }
 
 TEST_F(SafetySupervisorTest, TorqueFactorScalesTheTorqueLimit) {
