@@ -12,7 +12,7 @@ tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 failures=0
 ok() { echo "ok   $1"; }
-no() { echo "FAIL $1"; [[ ! -f "$tmp/why" ]] || sed 's/^/       /' "$tmp/why"; failures=$((failures + 1)); }
+no() { echo "FAIL $1"; [[ ! -f "$tmp/why" ]] || sed 's/^/       /' "$tmp/why"; rm -f "$tmp/why"; failures=$((failures + 1)); }
 
 python3 "$gen" --topology "$src/firmware/params/can_topology.yaml" --out "$tmp/fd.conf" --print-interfaces >"$tmp/ifaces"
 python3 - "$src/firmware/params/can_topology.yaml" "$tmp/fd.conf" >"$tmp/why" 2>&1 <<'PY' && ok "FD topology: every bus with its bitrate, data bitrate, fd on" || no "FD topology"
@@ -49,8 +49,12 @@ rc=0; python3 "$gen" --topology "$tmp/bad.yaml" --out "$tmp/bad.conf" 2>"$tmp/wh
 "$up" --dry-run "$tmp/fd.conf" >"$tmp/cmds"
 [[ $(wc -l <"$tmp/cmds") -eq 20 ]] && ok "dry run: 4 ip commands per interface" || { cp "$tmp/cmds" "$tmp/why"; no "dry run count"; }
 grep -qx "ip link set dev can3 type can bitrate 1000000 dbitrate 5000000 fd on restart-ms 100" "$tmp/cmds" && ok "dry run: FD bit timing + restart-ms" || no "dry run FD timing"
-"$up" --dry-run "$tmp/classic.conf" | grep -qx "ip link set dev can0 type can bitrate 1000000 fd off restart-ms 250" && ok "dry run: classic timing says fd off" || no "dry run classic"
-"$up" --dry-run --down "$tmp/fd.conf" | grep -qx "ip link set dev can4 down" && ok "--down brings interfaces down" || no "--down"
+# (Into files, not pipes: grep -q exits at the first match, and under pipefail the writer's SIGPIPE would fail the
+# check at random.)
+"$up" --dry-run "$tmp/classic.conf" >"$tmp/classic.cmds"
+grep -qx "ip link set dev can0 type can bitrate 1000000 fd off restart-ms 250" "$tmp/classic.cmds" && ok "dry run: classic timing says fd off" || { cp "$tmp/classic.cmds" "$tmp/why"; no "dry run classic"; }
+"$up" --dry-run --down "$tmp/fd.conf" >"$tmp/down.cmds"
+grep -qx "ip link set dev can4 down" "$tmp/down.cmds" && ok "--down brings interfaces down" || { cp "$tmp/down.cmds" "$tmp/why"; no "--down"; }
 
 # A real run through a recording ip, on an interface that exists everywhere (lo): same commands as the dry run.
 printf '#!/bin/sh\necho "ip $*" >>"%s/ip.log"\n' "$tmp" >"$tmp/ip" && chmod +x "$tmp/ip"
