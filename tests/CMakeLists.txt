@@ -14,6 +14,11 @@ if(NOT STRIDER_CONTROL_ONLY)
     add_subdirectory(scenarios)
   endif()
   add_subdirectory(bench)
+  # [can] (issue 7): SocketCAN backend, strider-busim, the vcan-in-qemu test and the fuzz targets.
+  add_subdirectory(hal)
+  add_subdirectory(tools)
+  add_subdirectory(vcan)
+  add_subdirectory(fuzz)
 endif()
 # [deploy] (issue 8): the image deployed to a directory target, tools/deploy, CAN bring-up (label deploy), and the
 # aarch64 cross build run under qemu (label cross). Both directories return early in control-only/cross builds.

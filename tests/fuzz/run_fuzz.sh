@@ -1,0 +1,44 @@
+#!/usr/bin/env bash
+# SPDX-License-Identifier: MIT
+# Builds the libFuzzer targets with clang in WORK_DIR and runs each briefly from a seed corpus.
+#   run_fuzz.sh SOURCE_DIR WORK_DIR SECONDS
+# Exit 0 pass, 1 a fuzzer found a crash (its reproducer is in WORK_DIR/artifacts), 77 skipped (no clang).
+set -euo pipefail
+src=$1 work=$2 secs=${3:-20}
+cxx=$(command -v clang++ || command -v clang++-14 || true)
+if [[ -z "$cxx" ]]; then
+  echo "fuzz: SKIP: clang++ (with libFuzzer) is not installed (apt-get install clang)"
+  exit 77
+fi
+mkdir -p "$work"
+cmake -S "$src/tests/fuzz/standalone" -B "$work/build" -G Ninja -DCMAKE_CXX_COMPILER="$cxx" \
+  -DCMAKE_BUILD_TYPE=RelWithDebInfo >"$work/configure.log" 2>&1 || { cat "$work/configure.log"; exit 1; }
+cmake --build "$work/build" -j2 >"$work/build.log" 2>&1 || { tail -40 "$work/build.log"; exit 1; }
+
+# Seeds: the shipped topologies; frames as [bus, length, wire image] records (a reply, an FD IMU frame, a bus-off
+# error frame, a short frame).
+rm -rf "$work/corpus_topology" "$work/corpus_frames" "$work/artifacts"
+mkdir -p "$work/corpus_topology" "$work/corpus_frames" "$work/artifacts"
+cp "$src"/firmware/params/can_topology*.yaml "$work/corpus_topology/"
+frame16() { printf "\\x$1\\x10$2\\x00\\x00\\x00\\x08\\x00\\x00\\x00$3"; }
+frame16 00 '\x02\x01' '\x82\x80\x00\x80\x08\x00\x4b\x00' >"$work/corpus_frames/reply"
+printf '\x01\x10\x40\x00\x00\x20\x08\x00\x00\x00' >"$work/corpus_frames/busoff"  # CAN_ERR_FLAG | CAN_ERR_BUSOFF
+head -c 8 /dev/zero >>"$work/corpus_frames/busoff"
+printf '\x04\x48\x80\x01\x00\x00\x18\x04\x00\x00' >"$work/corpus_frames/imu_fd"
+head -c 64 /dev/zero >>"$work/corpus_frames/imu_fd"
+printf '\x00\x07\x02\x01\x00\x00\x06' >"$work/corpus_frames/short"
+fail=0
+for t in fuzz_topology_parser fuzz_frame_decoder; do
+  [[ $t == fuzz_frame_decoder ]] && corpus="$work/corpus_frames"
+  [[ $t == fuzz_topology_parser ]] && corpus="$work/corpus_topology"
+  echo "fuzz: $t for ${secs} s"
+  if ! "$work/build/$t" -max_total_time="$secs" -max_len=4096 -rss_limit_mb=2048 -timeout=10 \
+       -artifact_prefix="$work/artifacts/$t-" -print_final_stats=1 "$corpus" >"$work/$t.log" 2>&1; then
+    tail -60 "$work/$t.log"
+    echo "fuzz: FAIL $t (reproducer in $work/artifacts)"
+    fail=1
+  else
+    grep -E "stat::number_of_executed_units|Done [0-9]+ runs" "$work/$t.log" | tail -2
+  fi
+done
+exit $fail

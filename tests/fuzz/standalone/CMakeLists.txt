@@ -1,0 +1,30 @@
+# SPDX-License-Identifier: MIT
+# Stand-alone build of the libFuzzer targets with clang (the main build may use GCC): the frame decoder (codec +
+# backend receive path) and the topology parser, with AddressSanitizer and UndefinedBehaviorSanitizer.
+cmake_minimum_required(VERSION 3.22)
+project(strider_fuzz LANGUAGES CXX)
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+  message(FATAL_ERROR "the fuzz targets need clang (libFuzzer): -DCMAKE_CXX_COMPILER=clang++")
+endif()
+get_filename_component(SRC ${CMAKE_CURRENT_SOURCE_DIR}/../../.. ABSOLUTE)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(yaml-cpp REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(URDFDOM REQUIRED IMPORTED_TARGET urdfdom)
+set(SAN -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined -g -O1)
+set(COMMON ${SRC}/hal/socketcan/codec.cpp ${SRC}/hal/socketcan/topology.cpp ${SRC}/hal/socketcan/transport.cpp
+           ${SRC}/hal/socketcan/socketcan_joint_bus.cpp ${SRC}/hal/socketcan/udp_obstacle_source.cpp
+           ${SRC}/firmware/can_topology_file.cpp ${SRC}/firmware/config/yaml_fields.cpp)
+foreach(t fuzz_frame_decoder fuzz_topology_parser)
+  add_executable(${t} ${SRC}/tests/fuzz/${t}.cpp ${COMMON})
+  target_include_directories(${t} PRIVATE ${SRC})
+  target_compile_options(${t} PRIVATE ${SAN})
+  target_link_options(${t} PRIVATE ${SAN})
+  target_compile_definitions(${t} PRIVATE STRIDER_SOURCE_DIR="${SRC}")
+  target_link_libraries(${t} PRIVATE Eigen3::Eigen yaml-cpp)
+endforeach()
+# The frame harness loads the URDF once (limits for the start-up checks).
+target_sources(fuzz_frame_decoder PRIVATE ${SRC}/firmware/config/urdf_loader.cpp)
+target_link_libraries(fuzz_frame_decoder PRIVATE PkgConfig::URDFDOM)
