@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 #include "firmware/controller.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -380,8 +381,9 @@ core::Status Controller::Walk(const TickInput& in, core::JointCommandSet* cmd) n
     tel_.mpc_submitted = true;
     tel_.mpc_solve_ms = mpc_->last_solve_ms();
     tel_.mpc_iterations = mpc_->last_iterations();
-    next_mpc_t_ += p_.mpc.dt;
-    if (next_mpc_t_ <= t) next_mpc_t_ = t + p_.mpc.dt;  // after a long stall: resume on the grid
+    // Stay on the grid: after a late snapshot (WALK entered after a grid instant, or a stall) the next one is the
+    // first grid instant after t, so the contact switches stay at node boundaries.
+    next_mpc_t_ += p_.mpc.dt * std::max(1.0, std::ceil((t + 1e-9 - next_mpc_t_) / p_.mpc.dt));
   }
   const core::MpcPlan& plan = mpc_->Latest(t);
   const bool fresh = plan.seq > 0 && t - plan.t0 <= p_.mpc_stale_s;
