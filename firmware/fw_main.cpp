@@ -16,7 +16,7 @@
 
 #include "control/core/fault.hpp"
 #include "control/core/status.hpp"
-#include "control/mpc/mpc_solver.hpp"
+#include "control/mpc/mpc_worker.hpp"
 #include "firmware/can_topology_file.hpp"
 #include "firmware/cli.hpp"
 #include "firmware/config/urdf_loader.hpp"
@@ -151,10 +151,6 @@ int Main(int argc, char** argv) {
   const double duration = cli.num("--duration") > 0.0 ? cli.num("--duration") : scenario.duration_s;
   const bool socketpair = cli.str("--transport") == "socketpair-fd";
   const bool bus_paced = cli.str("--pace") == "bus" || (cli.str("--pace") == "auto" && socketpair);
-  if (scenario.walk.enabled && !bus_paced)
-    throw core::ConfigError("--scenario " + scenario.name +
-                            ": walking needs the MPC worker thread in wall-clock mode, which the runtime does not "
-                            "have yet; use --pace bus (lockstep MPC) or a standing scenario");
   if (!scenario.pushes.empty() || !scenario.obstacles.empty()) {
     if (!quiet)
       std::fprintf(stderr, "strider-fw: note: the scenario's pushes and obstacles are played by the world "
@@ -192,12 +188,24 @@ int Main(int argc, char** argv) {
   hal::Clock& clock = bus_paced ? static_cast<hal::Clock&>(paced_clock) : static_cast<hal::Clock&>(wall_clock);
   bus.SetClock(&clock);
 
-  // Controller and MPC. Bus-paced time is virtual and advances per cycle, so the MPC is solved in the loop's thread
-  // at its node instants exactly as in lockstep simulation.
-  mpc::MpcSolver solver;
-  const core::Status ms = solver.Init(params.mpc);
+  // Controller and MPC. Bus-paced: time is virtual and advances one period per cycle, so the MPC is solved in the
+  // loop's thread at its node instants (lockstep client) with no wall-clock budgets, as in strider-sim's lockstep:
+  // the trajectory does not depend on the machine's speed (qemu). Wall clock: the MPC worker thread.
+  if (bus_paced) {
+    params.mpc.solver.time_budget_s = 0.0;
+    params.mpc.solver.max_cpu_time_s = 0.0;
+    params.mpc.solver.late_after_s = 0.0;
+    params.mpc.solver.time_budget_cold_s = 0.0;
+    params.mpc.solver.max_cpu_time_cold_s = 0.0;
+  }
+  mpc::MpcWorker worker;
+  mpc::MpcWorkerOptions wo;
+  wo.mode = bus_paced ? mpc::MpcWorkerOptions::Mode::kSynchronous : mpc::MpcWorkerOptions::Mode::kThreaded;
+  const core::Status ms = worker.Init(params.mpc, wo);
   if (ms != core::Status::kOk) throw core::ConfigError(std::string("mpc: solver init failed: ") + core::ToString(ms));
-  LockstepMpcClient mpc_client(solver, params.mpc_latency_s, params.mpc.dt);
+  LockstepMpcClient lockstep_client(worker.solver(), params.mpc_latency_s, params.mpc.dt);
+  ThreadedMpcClient threaded_client(worker, params.mpc.dt);
+  MpcClient& mpc_client = bus_paced ? static_cast<MpcClient&>(lockstep_client) : threaded_client;
   Controller controller;
   controller.Init(desc, params, &mpc_client);
   if (scenario.walk.enabled) {
@@ -231,17 +239,26 @@ int Main(int argc, char** argv) {
     if (!bus_paced) log->StartWorker();
   }
 
-  // Real-time set-up of this thread (the RT loop runs in it).
-  if (cli.integer("--rt-priority") > 0 || cli.integer("--rt-cpu") >= 0 || cli.on("--require-rt")) {
+  // Real-time set-up of this thread (the RT loop runs in it) and, in wall-clock mode, of the MPC worker (half the
+  // priority, the next CPU).
+  const int prio = static_cast<int>(cli.integer("--rt-priority"));
+  const int cpu = static_cast<int>(cli.integer("--rt-cpu"));
+  if (prio > 0 || cpu >= 0 || cli.on("--require-rt")) {
     RtRequest req;
-    req.priority = static_cast<int>(cli.integer("--rt-priority"));
-    req.cpu = static_cast<int>(cli.integer("--rt-cpu"));
+    req.priority = prio;
+    req.cpu = cpu;
     const RtGrant g = SetUpRealtimeThread(req);
-    if (!quiet) std::fprintf(stderr, "strider-fw: real-time: %s\n", g.Describe().c_str());
+    if (!quiet) std::fprintf(stderr, "strider-fw: RT loop thread: %s\n", g.Describe().c_str());
     if (cli.on("--require-rt") && !g.all_granted(req)) {
-      std::fprintf(stderr, "strider-fw: --require-rt: privileges not granted:\n%s", g.errors.c_str());
+      std::fprintf(stderr, "strider-fw: --require-rt: real-time privileges not granted:\n%s", g.errors.c_str());
       return 1;
     }
+  }
+  if (!bus_paced) {
+    if (worker.Start() != core::Status::kOk) throw core::ConfigError("mpc: cannot start the worker thread");
+    const RtGrant mg = SetUpThread(static_cast<std::uint64_t>(worker.thread().native_handle()), prio / 2,
+                                   cpu >= 0 ? cpu + 1 : -1);
+    if (!quiet && (prio > 0 || cpu >= 0)) std::fprintf(stderr, "strider-fw: MPC thread: %s\n", mg.Describe().c_str());
   }
 
   // Start-up: every driver answers inside its limits, the IMU talks, then motor mode.
@@ -251,6 +268,7 @@ int Main(int argc, char** argv) {
     std::fprintf(stderr, "strider-fw: start-up failed (%s): %s; drivers left disabled\n", core::ToString(start.fault),
                  start.Describe().c_str());
     (void)bus.Disable();
+    worker.Stop();
     return 1;
   }
   if (!quiet) std::fprintf(stderr, "strider-fw: %d buses, 25 drivers enabled; %s clock; scenario '%s' (%.2f s)\n",
@@ -267,6 +285,7 @@ int Main(int argc, char** argv) {
   signal(SIGPIPE, SIG_IGN);
   const int rc = loop.Run();
   g_loop = nullptr;
+  worker.Stop();
 
   // Shutdown through damping, then disable.
   const auto period_ns = static_cast<std::int64_t>(std::llround(1e9 / params.rate_hz));
