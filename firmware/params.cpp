@@ -153,6 +153,7 @@ void ApplyParamsYaml(const std::string& yaml, const std::string& origin, Control
     p->mpc.weights.foot_z = m->Double("w_foot_z", 0.0, 1e6, "", p->mpc.weights.foot_z);
     p->mpc.weights.com_height = m->Double("w_com_height", 0.0, 1e7, "", p->mpc.weights.com_height);
     p->mpc.solver.max_iter_warm = m->Int("max_iter_warm", 1, 100, p->mpc.solver.max_iter_warm);
+    p->mpc.foothold_box_m = m->Double("foothold_box_m", -1.0, 2.0, "m", p->mpc.foothold_box_m);
     m->Finish();
   }
   if (auto f = top.OptionalMap("planner")) {

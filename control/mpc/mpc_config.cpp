@@ -36,6 +36,7 @@ void ValidateConfig(const MpcConfig& c) {
   for (const auto& foot : c.point_offset_S)
     for (const auto& d : foot) Require(d.allFinite() && d.norm() < 0.5, "point_offset_S", "finite, |d| < 0.5 m");
   Require(Pos(c.com_height) && c.com_height < 3.0, "com_height", "in (0, 3) m");
+  Require(std::isfinite(c.foothold_box_m) && c.foothold_box_m < 2.0, "foothold_box_m", "finite, < 2 m (<= 0 disables)");
   const MpcWeights& w = c.weights;
   Require(NonNeg(w.com_height), "weights.com_height", ">= 0");
   Require(NonNeg(w.foot_xy), "weights.foot_xy", ">= 0");

@@ -85,6 +85,10 @@ struct MpcConfig {
       {{core::Vec3(0.08, -0.03, 0.0), core::Vec3(-0.08, 0.03, 0.0)}},
       {{core::Vec3(0.08, 0.03, 0.0), core::Vec3(-0.08, -0.03, 0.0)}},
   }};
+  /// Free footholds stay within this x-y distance of the plan's contact [m] (variable bounds, no KKT rows): the MPC
+  /// still adapts steps after a push (paper Fig. 3: about +0.1 m) but cannot undo the planner's obstacle clearance
+  /// (d_th = 0.2 m). <= 0 disables the box.
+  double foothold_box_m = 0.15;
   double com_height = 0.70;  ///< r_z,ref of eq. 14 above the mean sole height of the references [m]
   MpcWeights weights;
   MpcSolverOptions solver;
