@@ -118,4 +118,25 @@ void RenameInterfaces(const std::string& comma_list, hal::socketcan::Topology* t
   sc::ValidateTopology(*t);
 }
 
+std::vector<int> ParseBusFds(const std::string& list, std::size_t expected) {
+  std::vector<int> fds;
+  std::stringstream ss(list);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    std::size_t used = 0;
+    int fd = -1;
+    try {
+      fd = std::stoi(item, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used != item.size() || fd < 0) throw core::ConfigError("--bus-fds: '" + item + "' is not a file descriptor");
+    fds.push_back(fd);
+  }
+  if (fds.size() != expected)
+    throw core::ConfigError("--bus-fds: " + std::to_string(fds.size()) + " descriptors given, the topology has " +
+                            std::to_string(expected) + " buses");
+  return fds;
+}
+
 }  // namespace strider::firmware

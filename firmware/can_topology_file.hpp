@@ -3,7 +3,9 @@
 // validated fields: unknown keys, missing fields and out-of-range values are ConfigErrors naming the field.
 #pragma once
 
+#include <cstddef>
 #include <string>
+#include <vector>
 
 #include "hal/socketcan/topology.hpp"
 
@@ -19,5 +21,9 @@ hal::socketcan::Topology LoadTopologyFile(const std::string& path);
 /// Replaces the interface names in bus order by a comma-separated list ("vcan0,vcan1,..."), e.g. to run the robot
 /// topology on virtual CAN. @throws core::ConfigError when the count differs. @rt init-only
 void RenameInterfaces(const std::string& comma_list, hal::socketcan::Topology* t);
+
+/// Parses --bus-fds: a comma-separated list of inherited descriptors, one per bus of the topology, in bus order.
+/// @throws core::ConfigError naming the bad item, or the count when it differs from `expected`. @rt init-only
+std::vector<int> ParseBusFds(const std::string& list, std::size_t expected);
 
 }  // namespace strider::firmware

@@ -2,10 +2,14 @@
 #include "firmware/cli.hpp"
 
 #include <cerrno>
+#include <cstdio>
+#include <exception>
 #include <cmath>
 #include <cstdlib>
 #include <iostream>
 #include <sstream>
+
+#include "control/core/status.hpp"
 
 namespace strider::firmware {
 namespace {
@@ -165,5 +169,23 @@ const Cli::Flag& Cli::Get(const std::string& flag) const {
 const std::string& Cli::str(const std::string& flag) const { return Get(flag).value; }
 double Cli::num(const std::string& flag) const { return std::strtod(Get(flag).value.c_str(), nullptr); }
 std::int64_t Cli::integer(const std::string& flag) const { return std::strtoll(Get(flag).value.c_str(), nullptr, 10); }
+
+int RunMain(const char* program, int (*fn)(int, char**), int argc, char** argv) noexcept {
+  try {
+    return fn(argc, argv);
+  } catch (const UsageError& e) {
+    std::fprintf(stderr, "%s\n", e.message.c_str());
+    return 2;
+  } catch (const core::ConfigError& e) {
+    std::fprintf(stderr, "%s: %s\n", program, e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "%s: error: %s\n", program, e.what());
+    return 1;
+  } catch (...) {
+    std::fprintf(stderr, "%s: error: unknown exception\n", program);
+    return 1;
+  }
+}
 
 }  // namespace strider::firmware

@@ -15,6 +15,10 @@ struct UsageError {
   std::string message;
 };
 
+/// Runs `fn` as a program's main(): UsageError -> its message, exit 2; core::ConfigError (bad file or value) ->
+/// "<program>: <what>", exit 2; any other exception -> "<program>: error: <what>", exit 1.
+int RunMain(const char* program, int (*fn)(int, char**), int argc, char** argv) noexcept;
+
 class Cli {
  public:
   Cli(std::string program, std::string summary);

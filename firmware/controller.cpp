@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <string>
 
 #include "control/core/status.hpp"
 #include "control/model/knee_coupling.hpp"
@@ -265,7 +266,10 @@ void Controller::FillReference(double t, const core::MpcPlan* plan, wbc::WbcRefe
     ref->stance[i] = fr.stance;
     n_stance += fr.stance ? 1 : 0;
     const Vec3 p_now = model_.FramePose(sole[i]).p;
-    if (prev_stance_[i] && !fr.stance) liftoff_pos_[i] = p_now;
+    if (prev_stance_[i] && !fr.stance) {
+      liftoff_pos_[i] = p_now;
+      swing_started_[i] = false;
+    }
     if (!prev_stance_[i] && fr.stance) CommitFoothold(f, t, p_now);
     prev_stance_[i] = fr.stance;
     ref->foot_yaw[i] = fr.yaw;
@@ -295,12 +299,25 @@ void Controller::FillReference(double t, const core::MpcPlan* plan, wbc::WbcRefe
         target.head<2>() = at_touchdown.p_foot[i].head<2>();
     }
     const double s = (t - t0) / (t1 - t0 > 1e-3 ? t1 - t0 : 1e-3);
-    if (s < p_.swing_freeze_fraction) swing_target_[i] = target;
+    if (!swing_started_[i]) {
+      swing_target_[i] = target;
+      swing_xy_[i].Start(liftoff_pos_[i].head<2>(), target.head<2>(), t0, t1);
+      swing_t1_[i] = t1;
+      swing_started_[i] = true;
+    } else if (s < p_.swing_freeze_fraction &&
+               ((target.head<2>() - swing_target_[i].head<2>()).norm() > 1e-4 || std::fabs(t1 - swing_t1_[i]) > 1e-6)) {
+      // The planner or the MPC moved the touchdown: re-plan x-y from the current reference (no jump).
+      swing_target_[i] = target;
+      swing_xy_[i].Retarget(target.head<2>(), t, t1);
+      swing_t1_[i] = t1;
+    }
     const wbc::SwingPoint sp =
         wbc::EvalSwing(liftoff_pos_[i], swing_target_[i], t0, t1, p_.swing_height_m, p_.swing_sink_m, t);
-    ref->foot_pos[i] = sp.p;
-    ref->foot_vel[i] = sp.v;
-    ref->foot_acc[i] = sp.a;
+    Eigen::Vector2d pxy, vxy, axy;
+    swing_xy_[i].Eval(t, &pxy, &vxy, &axy);
+    ref->foot_pos[i] << pxy, sp.p.z();
+    ref->foot_vel[i] << vxy, sp.v.z();
+    ref->foot_acc[i] << axy, sp.a.z();
   }
   ref->posture = p_.posture;
   if (have_plan) {
@@ -410,6 +427,36 @@ core::Status Controller::Walk(const TickInput& in, core::JointCommandSet* cmd) n
     Damping(cmd);
   }
   return st;
+}
+
+core::ConfigVector NominalStandingConfiguration(const core::RobotDescription& desc,
+                                                const core::ActuatedVector& posture) {
+  model::RobotModel m;
+  if (m.Init(desc) != core::Status::kOk) throw core::ConfigError(std::string(m.init_error()));
+  model::ReducedConfigVector qr = model::ReducedConfigVector::Zero();
+  qr(6) = 1.0;  // identity base orientation (x y z w)
+  qr.tail<core::kNumActuated>() = posture;
+  core::ConfigVector q = model::ExpandConfiguration(qr);
+  (void)m.Update(q);
+  const core::Vec3 mid =
+      0.5 * (m.FramePose(m.FrameIndex("l_foot_contact")).p + m.FramePose(m.FrameIndex("r_foot_contact")).p);
+  q.head<3>() = -mid;
+  return q;
+}
+
+footstep::NominalParams NominalWalk(const Scenario& scenario, double mpc_dt) {
+  footstep::NominalParams w;
+  w.steps = scenario.walk.steps;
+  w.step_length_m = scenario.walk.step_length_m;
+  w.step_width_m = scenario.walk.step_width_m;
+  w.step_time_s = scenario.walk.step_time_s;
+  w.double_stance_s = 2.0 * mpc_dt;  // paper Fig. 4: 2 nodes of double stance
+  w.start_s = scenario.walk.start_s;
+  w.start_yaw_rad = scenario.walk.heading_rad;
+  if (w.step_time_s <= w.double_stance_s + mpc_dt)
+    throw core::ConfigError(scenario.source + ": walk.step_time_s must exceed " +
+                            std::to_string(w.double_stance_s + mpc_dt) + " s (double stance + one node)");
+  return w;
 }
 
 }  // namespace strider::firmware

@@ -19,8 +19,10 @@
 #include "control/mpc/mpc_config.hpp"
 #include "control/mpc/mpc_input.hpp"
 #include "control/wbc/standing_controller.hpp"
+#include "control/wbc/swing_trajectory.hpp"
 #include "control/wbc/whole_body_controller.hpp"
 #include "firmware/mpc_client.hpp"
+#include "firmware/scenario.hpp"
 
 namespace strider::firmware {
 
@@ -147,10 +149,23 @@ class Controller {
   std::array<bool, core::kNumFeet> prev_stance_{true, true};
   std::array<core::Vec3, core::kNumFeet> liftoff_pos_{};
   std::array<core::Vec3, core::kNumFeet> swing_target_{};
+  std::array<wbc::SwingPathXY, core::kNumFeet> swing_xy_{};  // x-y path, retargeted without jumps
+  std::array<double, core::kNumFeet> swing_t1_{};
+  std::array<bool, core::kNumFeet> swing_started_{};
   core::JointCommandSet last_cmd_{};
   bool have_last_cmd_ = false;
   wbc::WbcOutput wbc_out_;
   Telemetry tel_;
 };
+
+/// The robot standing in `posture` with both soles flat on z = 0 and their midpoint at the world origin: where
+/// strider-sim, strider-busim and strider-jitter place it, and what Start() assumes. @throws core::ConfigError when
+/// the model cannot be built. @rt init-only
+core::ConfigVector NominalStandingConfiguration(const core::RobotDescription& desc,
+                                                const core::ActuatedVector& posture);
+
+/// The nominal walk of a scenario, with 2 MPC nodes of double stance (paper Fig. 4). @throws core::ConfigError
+/// naming walk.step_time_s when a step leaves no single-stance node. @rt init-only
+footstep::NominalParams NominalWalk(const Scenario& scenario, double mpc_dt);
 
 }  // namespace strider::firmware

@@ -55,27 +55,6 @@ class FwObserver final : public TickObserver {
   const sc::SocketCanJointBus& bus_;
 };
 
-std::vector<int> ParseFds(const std::string& list, std::size_t expected) {
-  std::vector<int> fds;
-  std::stringstream ss(list);
-  std::string item;
-  while (std::getline(ss, item, ',')) {
-    std::size_t used = 0;
-    int fd = -1;
-    try {
-      fd = std::stoi(item, &used);
-    } catch (const std::exception&) {
-      used = 0;
-    }
-    if (used != item.size() || fd < 0) throw core::ConfigError("--bus-fds: '" + item + "' is not a file descriptor");
-    fds.push_back(fd);
-  }
-  if (fds.size() != expected)
-    throw core::ConfigError("--bus-fds: " + std::to_string(fds.size()) + " descriptors given, the topology has " +
-                            std::to_string(expected) + " buses");
-  return fds;
-}
-
 // What a fault's index names: a joint for the per-joint faults, a bus for the bus faults.
 std::string FaultTarget(const core::FaultRecord& r, const sc::SocketCanJointBus& bus) {
   using core::FaultId;
@@ -159,7 +138,7 @@ int Main(int argc, char** argv) {
   std::vector<int> fds;
   if (socketpair) {
     if (!cli.given("--bus-fds")) throw core::ConfigError("--transport socketpair-fd needs --bus-fds");
-    fds = ParseFds(cli.str("--bus-fds"), topo.buses.size());
+    fds = ParseBusFds(cli.str("--bus-fds"), topo.buses.size());
   }
   if (!quiet) std::fprintf(stderr, "strider-fw: worst-case bus load at %.0f Hz:\n%s", params.rate_hz,
                            sc::DescribeLoads(loads, params.rate_hz).c_str());
@@ -209,18 +188,7 @@ int Main(int argc, char** argv) {
   Controller controller;
   controller.Init(desc, params, &mpc_client);
   if (scenario.walk.enabled) {
-    footstep::NominalParams w;
-    w.steps = scenario.walk.steps;
-    w.step_length_m = scenario.walk.step_length_m;
-    w.step_width_m = scenario.walk.step_width_m;
-    w.step_time_s = scenario.walk.step_time_s;
-    w.double_stance_s = 2.0 * params.mpc.dt;  // as strider-sim
-    w.start_s = scenario.walk.start_s;
-    w.start_yaw_rad = scenario.walk.heading_rad;
-    if (w.step_time_s <= w.double_stance_s + params.mpc.dt)
-      throw core::ConfigError(scenario.source + ": walk.step_time_s must exceed " +
-                              std::to_string(w.double_stance_s + params.mpc.dt) + " s (double stance + one node)");
-    controller.ScheduleWalk(w);
+    controller.ScheduleWalk(NominalWalk(scenario, params.mpc.dt));
   }
   LoopConfig lc;
   lc.rate_hz = params.rate_hz;
@@ -394,16 +362,5 @@ int Main(int argc, char** argv) {
 }  // namespace strider::firmware
 
 int main(int argc, char** argv) {
-  try {
-    return strider::firmware::Main(argc, argv);
-  } catch (const strider::firmware::UsageError& e) {
-    std::fprintf(stderr, "%s\n", e.message.c_str());
-    return 2;
-  } catch (const strider::core::ConfigError& e) {
-    std::fprintf(stderr, "strider-fw: %s\n", e.what());
-    return 2;
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "strider-fw: error: %s\n", e.what());
-    return 1;
-  }
+  return strider::firmware::RunMain("strider-fw", strider::firmware::Main, argc, argv);
 }

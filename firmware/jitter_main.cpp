@@ -99,21 +99,6 @@ class WorldStepper final : public TickObserver {
   std::uint64_t allocations_ = 0;
 };
 
-// The robot at the nominal stance, soles flat on z = 0, the sole midpoint at the world origin (as strider-sim).
-void StandingState(const core::RobotDescription& desc, const ControllerParams& p, core::ConfigVector* q) {
-  model::RobotModel m;
-  if (m.Init(desc) != core::Status::kOk) throw core::ConfigError(std::string(m.init_error()));
-  model::ReducedConfigVector qr = model::ReducedConfigVector::Zero();
-  qr(6) = 1.0;
-  qr.tail<core::kNumActuated>() = p.posture;
-  core::ConfigVector q0 = model::ExpandConfiguration(qr);
-  (void)m.Update(q0);
-  const core::Vec3 mid =
-      0.5 * (m.FramePose(m.FrameIndex("l_foot_contact")).p + m.FramePose(m.FrameIndex("r_foot_contact")).p);
-  q0.head<3>() = -mid;
-  *q = q0;
-}
-
 void Summary(JsonWriter& j, const char* key, const Histogram& h, std::size_t cap_us) {
   j.BeginObject(key)
       .Integer("count", static_cast<long long>(h.count()))
@@ -232,8 +217,7 @@ int Main(int argc, char** argv) {
     sim::WorldConfig wc;
     wc.step_s = 1.0 / rate;
     world = std::make_unique<sim::World>(desc, wc);
-    core::ConfigVector q0;
-    StandingState(desc, params, &q0);
+    const core::ConfigVector q0 = NominalStandingConfiguration(desc, params.posture);
     if (world->SetState(q0, core::VelocityVector::Zero()) != core::Status::kOk)
       throw core::ConfigError("simulation: cannot place the robot: " + std::string(world->last_error()));
     (void)world->Step();  // first step outside the loop: ODE sizes its arena here
@@ -406,16 +390,5 @@ int Main(int argc, char** argv) {
 }  // namespace strider::firmware
 
 int main(int argc, char** argv) {
-  try {
-    return strider::firmware::Main(argc, argv);
-  } catch (const strider::firmware::UsageError& e) {
-    std::fprintf(stderr, "%s\n", e.message.c_str());
-    return 2;
-  } catch (const strider::core::ConfigError& e) {
-    std::fprintf(stderr, "strider-jitter: %s\n", e.what());
-    return 2;
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "strider-jitter: error: %s\n", e.what());
-    return 1;
-  }
+  return strider::firmware::RunMain("strider-jitter", strider::firmware::Main, argc, argv);
 }

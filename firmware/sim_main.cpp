@@ -138,24 +138,6 @@ void Stats(JsonWriter& j, const char* key, const TimingStats& s) {
       .EndObject();
 }
 
-// The robot at the nominal stance, soles flat on z = 0, the sole midpoint at the world origin.
-void InitialState(const core::RobotDescription& desc, const ControllerParams& p, core::ConfigVector* q,
-                  core::VelocityVector* v) {
-  model::RobotModel m;
-  if (m.Init(desc) != core::Status::kOk) throw core::ConfigError(std::string(m.init_error()));
-  model::ReducedConfigVector qr = model::ReducedConfigVector::Zero();
-  qr(6) = 1.0;
-  qr.tail<core::kNumActuated>() = p.posture;
-  core::ConfigVector q0 = model::ExpandConfiguration(qr);
-  (void)m.Update(q0);
-  const core::Vec3 l = m.FramePose(m.FrameIndex("l_foot_contact")).p;
-  const core::Vec3 r = m.FramePose(m.FrameIndex("r_foot_contact")).p;
-  const core::Vec3 mid = 0.5 * (l + r);
-  q0.head<3>() = -mid;
-  *q = q0;
-  v->setZero();
-}
-
 void WriteFootsteps(const std::string& path, const Controller& c) {
   std::ofstream o(path);
   o << "kind,index,foot,x,y,z,yaw,t_touchdown,t_liftoff\n";
@@ -236,9 +218,8 @@ int Main(int argc, char** argv) {
     wc.obstacles[static_cast<std::size_t>(wc.num_obstacles++)] = s;
   }
   sim::World world(desc, wc);
-  core::ConfigVector q0;
-  core::VelocityVector v0;
-  InitialState(desc, params, &q0, &v0);
+  const core::ConfigVector q0 = NominalStandingConfiguration(desc, params.posture);
+  const core::VelocityVector v0 = core::VelocityVector::Zero();
   if (world.SetState(q0, v0) != core::Status::kOk)
     throw core::ConfigError("simulation: cannot place the robot: " + std::string(world.last_error()));
   sim::SimHal sim_hal(world);
@@ -282,19 +263,8 @@ int Main(int argc, char** argv) {
                                 : sim_hal.hal();
   RtLoop loop(hal, controller, desc, lc, &log, &observer);
   if (scenario.walk.enabled) {
-    footstep::NominalParams w;
-    w.steps = scenario.walk.steps;
-    w.step_length_m = scenario.walk.step_length_m;
-    w.step_width_m = scenario.walk.step_width_m;
-    w.step_time_s = scenario.walk.step_time_s;
-    w.double_stance_s = 2.0 * params.mpc.dt;  // paper Fig. 4: 2 nodes of double stance
-    w.start_s = scenario.walk.start_s;
-    w.start_yaw_rad = scenario.walk.heading_rad;
-    if (w.step_time_s <= w.double_stance_s + params.mpc.dt)
-      throw core::ConfigError(scenario.source + ": walk.step_time_s must exceed " +
-                              std::to_string(w.double_stance_s + params.mpc.dt) + " s (double stance + one node)");
     // The footsteps start from the stance measured when the loop starts (Controller::Start).
-    controller.ScheduleWalk(w);
+    controller.ScheduleWalk(NominalWalk(scenario, params.mpc.dt));
   }
   if (!cli.on("--quiet"))
     std::printf("strider-sim: scenario '%s' (%.1f s, %s), output in %s\n", scenario.name.c_str(), duration,
@@ -418,16 +388,5 @@ int Main(int argc, char** argv) {
 }  // namespace strider::firmware
 
 int main(int argc, char** argv) {
-  try {
-    return strider::firmware::Main(argc, argv);
-  } catch (const strider::firmware::UsageError& e) {
-    std::fprintf(stderr, "%s\n", e.message.c_str());
-    return 2;
-  } catch (const strider::core::ConfigError& e) {
-    std::fprintf(stderr, "strider-sim: %s\n", e.what());
-    return 2;
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "strider-sim: error: %s\n", e.what());
-    return 1;
-  }
+  return strider::firmware::RunMain("strider-sim", strider::firmware::Main, argc, argv);
 }

@@ -30,45 +30,6 @@ namespace sc = hal::socketcan;
 
 void OnSignal(int) { BusSimulator::RequestStop(); }
 
-std::vector<int> ParseFds(const std::string& list, std::size_t expected) {
-  std::vector<int> fds;
-  std::stringstream ss(list);
-  std::string item;
-  while (std::getline(ss, item, ',')) {
-    std::size_t used = 0;
-    int fd = -1;
-    try {
-      fd = std::stoi(item, &used);
-    } catch (const std::exception&) {
-      used = 0;
-    }
-    if (used != item.size() || fd < 0) throw core::ConfigError("--bus-fds: '" + item + "' is not a file descriptor");
-    fds.push_back(fd);
-  }
-  if (fds.size() != expected)
-    throw core::ConfigError("--bus-fds: " + std::to_string(fds.size()) + " descriptors given, the topology has " +
-                            std::to_string(expected) + " buses");
-  return fds;
-}
-
-// The nominal stance with both soles flat on z = 0 and their midpoint at the origin (the same placement as
-// strider-sim's, so the firmware's estimator start-up assumption holds).
-void InitialState(const core::RobotDescription& desc, const core::ActuatedVector& posture, core::ConfigVector* q,
-                  core::VelocityVector* v) {
-  model::RobotModel m;
-  if (m.Init(desc) != core::Status::kOk) throw core::ConfigError(std::string(m.init_error()));
-  model::ReducedConfigVector qr = model::ReducedConfigVector::Zero();
-  qr(6) = 1.0;
-  qr.tail<core::kNumActuated>() = posture;
-  core::ConfigVector q0 = model::ExpandConfiguration(qr);
-  (void)m.Update(q0);
-  const core::Vec3 l = m.FramePose(m.FrameIndex("l_foot_contact")).p;
-  const core::Vec3 r = m.FramePose(m.FrameIndex("r_foot_contact")).p;
-  q0.head<3>() = -0.5 * (l + r);
-  *q = q0;
-  v->setZero();
-}
-
 int Main(int argc, char** argv) {
   firmware::Cli cli("strider-busim",
                     "DRACO3 from the CAN side: ODE physics behind emulated joint drivers and an IMU node, stepped once "
@@ -123,9 +84,8 @@ int Main(int argc, char** argv) {
     wc.obstacles[static_cast<std::size_t>(wc.num_obstacles++)] = s;
   }
   sim::World world(desc, wc);
-  core::ConfigVector q0;
-  core::VelocityVector v0;
-  InitialState(desc, params.posture, &q0, &v0);
+  const core::ConfigVector q0 = firmware::NominalStandingConfiguration(desc, params.posture);
+  const core::VelocityVector v0 = core::VelocityVector::Zero();
   if (world.SetState(q0, v0) != core::Status::kOk)
     throw core::ConfigError("busim: cannot place the robot: " + std::string(world.last_error()));
 
@@ -139,7 +99,7 @@ int Main(int argc, char** argv) {
 
   if (cli.str("--transport") == "socketpair-fd") {
     if (!cli.given("--bus-fds")) throw core::ConfigError("--transport socketpair-fd needs --bus-fds");
-    const std::vector<int> fds = ParseFds(cli.str("--bus-fds"), topo.buses.size());
+    const std::vector<int> fds = firmware::ParseBusFds(cli.str("--bus-fds"), topo.buses.size());
     for (std::size_t b = 0; b < fds.size(); ++b)
       busim.Attach(static_cast<int>(b), std::make_unique<sc::SeqPacketTransport>(fds[b], topo.buses[b].interface,
                                                                                  topo.buses[b].fd));
@@ -173,16 +133,5 @@ int Main(int argc, char** argv) {
 }  // namespace strider::busim
 
 int main(int argc, char** argv) {
-  try {
-    return strider::busim::Main(argc, argv);
-  } catch (const strider::firmware::UsageError& e) {
-    std::fprintf(stderr, "%s\n", e.message.c_str());
-    return 2;
-  } catch (const strider::core::ConfigError& e) {
-    std::fprintf(stderr, "strider-busim: %s\n", e.what());
-    return 2;
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "strider-busim: error: %s\n", e.what());
-    return 1;
-  }
+  return strider::firmware::RunMain("strider-busim", strider::busim::Main, argc, argv);
 }

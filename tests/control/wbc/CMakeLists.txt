@@ -15,6 +15,9 @@ strider_add_test(NAME qp_solver_no_alloc_test SRCS qp_solver_no_alloc_test.cpp L
 strider_add_test(NAME qp_solver_eigen_guard_test SRCS qp_solver_eigen_guard_test.cpp LABELS unit no_alloc
                  DEPS strider::core)
 
+# Swing-foot references (header only).
+strider_add_test(NAME swing_trajectory_test SRCS swing_trajectory_test.cpp LABELS unit DEPS strider::core)
+
 # Whole-body controller at DRACO3 configurations (loads the model file; the default parameters come from firmware).
 if(TARGET strider::runtime)
   strider_add_test(NAME whole_body_controller_test SRCS whole_body_controller_test.cpp LABELS unit no_alloc
