@@ -154,6 +154,8 @@ void ApplyParamsYaml(const std::string& yaml, const std::string& origin, Control
     p->mpc.weights.com_height = m->Double("w_com_height", 0.0, 1e7, "", p->mpc.weights.com_height);
     p->mpc.solver.max_iter_warm = m->Int("max_iter_warm", 1, 100, p->mpc.solver.max_iter_warm);
     p->mpc.foothold_box_m = m->Double("foothold_box_m", -1.0, 2.0, "m", p->mpc.foothold_box_m);
+    p->mpc.foothold_box_min_m = m->Double("foothold_box_min_m", 0.0, 2.0, "m", p->mpc.foothold_box_min_m);
+    p->mpc.foothold_reach_mps = m->Double("foothold_reach_mps", 0.0, 10.0, "m/s", p->mpc.foothold_reach_mps);
     m->Finish();
   }
   if (auto f = top.OptionalMap("planner")) {

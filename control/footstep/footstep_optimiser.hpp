@@ -7,7 +7,7 @@
 // weights folded into the residuals, Ceres' convention).
 //
 // Variables. Only the horizontal positions (x, y) of the free contacts: contact j is free when j >= 2 and
-// t_touchdown > t_now + freeze_margin_s (0.1 s: a foot that lands within 0.1 s, or is on the ground, is not moved).
+// t_touchdown > t_now + freeze_margin_s (0.25 s: a foot that lands within 0.25 s, or is on the ground, is not moved).
 // The plan is sorted by touchdown, so the free contacts are a suffix. Count, feet, yaw and timing are fixed (C* has
 // the size of C; the paper does not adapt timing). 2 unknowns per free contact.
 //

@@ -65,7 +65,10 @@ struct FootstepConfig {
   double prediction_horizon_s = 3.0;  ///< constant-velocity prediction stops this long after t_now [s]
   bool side_choice = true;         ///< false: plain local solve from the initial guess
   // ---- variables and solver.
-  double freeze_margin_s = 0.1;    ///< contacts landing within this time of t_now are fixed [s]
+  /// Contacts landing within this time of t_now are fixed [s]: a swing foot cannot be redirected much later than
+  /// this (0.25 s is the second half of the 0.6 s swings of the default gait; at 0.1 s the campaign's late
+  /// re-plans sent the foot 0.13 m sideways in its last 0.12 s and the robot fell).
+  double freeze_margin_s = 0.25;
   bool warm_start = true;
   int max_iterations = 30;         ///< LM iterations per candidate (accepted + rejected steps)
   double function_tolerance = 3e-4;   ///< stop when the relative cost decrease of a step is below this

@@ -143,6 +143,11 @@ Status BuildSchedule(const ContactPlan& plan, const SrbdState& state, const MpcC
         nodes += (ct.t_touchdown <= tn && tn < ct.t_liftoff) ? 1 : 0;
       }
       sp.nodes = std::max(1, nodes);
+      // The foothold may move less the sooner it is used: a swing foot cannot be redirected far late in its swing.
+      const double to_touchdown = std::max(0.0, ct.t_touchdown - t0);
+      sp.box = config.foothold_box_m > 0.0
+                   ? std::min(config.foothold_box_m, config.foothold_box_min_m + config.foothold_reach_mps * to_touchdown)
+                   : 0.0;
       if (ct.t_touchdown <= t0) {
         sp.fixed = true;
         sp.value = state.p_foot[ui];

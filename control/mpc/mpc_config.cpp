@@ -37,6 +37,10 @@ void ValidateConfig(const MpcConfig& c) {
     for (const auto& d : foot) Require(d.allFinite() && d.norm() < 0.5, "point_offset_S", "finite, |d| < 0.5 m");
   Require(Pos(c.com_height) && c.com_height < 3.0, "com_height", "in (0, 3) m");
   Require(std::isfinite(c.foothold_box_m) && c.foothold_box_m < 2.0, "foothold_box_m", "finite, < 2 m (<= 0 disables)");
+  Require(std::isfinite(c.foothold_box_min_m) && c.foothold_box_min_m >= 0.0 && c.foothold_box_min_m < 2.0,
+          "foothold_box_min_m", "in [0, 2) m");
+  Require(std::isfinite(c.foothold_reach_mps) && c.foothold_reach_mps >= 0.0 && c.foothold_reach_mps < 10.0,
+          "foothold_reach_mps", "in [0, 10) m/s");
   const MpcWeights& w = c.weights;
   Require(NonNeg(w.com_height), "weights.com_height", ">= 0");
   Require(NonNeg(w.foot_xy), "weights.foot_xy", ">= 0");

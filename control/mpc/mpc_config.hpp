@@ -89,6 +89,8 @@ struct MpcConfig {
   /// still adapts steps after a push (paper Fig. 3: about +0.1 m) but cannot undo the planner's obstacle clearance
   /// (d_th = 0.2 m). <= 0 disables the box.
   double foothold_box_m = 0.15;
+  double foothold_box_min_m = 0.02;  ///< the box at touchdown [m] ...
+  double foothold_reach_mps = 0.8;   ///< ... growing this fast with the time to touchdown, up to foothold_box_m
   double com_height = 0.70;  ///< r_z,ref of eq. 14 above the mean sole height of the references [m]
   MpcWeights weights;
   MpcSolverOptions solver;

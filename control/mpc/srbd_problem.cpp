@@ -180,10 +180,10 @@ void SrbdProblem::Bounds(double* x_l, double* x_u) const noexcept {
   for (int s = 0; s < kSlots; ++s) {
     const SlotParams& sp = params_.slot[Z(s)];
     if (sp.used && !sp.fixed) {
-      if (cfg_.foothold_box_m > 0.0) {
+      if (sp.box > 0.0) {
         for (int a = 0; a < 2; ++a) {
-          x_l[F(s) + a] = sp.ref[a] - cfg_.foothold_box_m;
-          x_u[F(s) + a] = sp.ref[a] + cfg_.foothold_box_m;
+          x_l[F(s) + a] = sp.ref[a] - sp.box;
+          x_u[F(s) + a] = sp.ref[a] + sp.box;
         }
       }
       continue;

@@ -79,6 +79,7 @@ class SrbdProblem {
     core::Vec3 value = core::Vec3::Zero();  ///< fixed value, or the initial guess [m]
     core::Vec3 ref = core::Vec3::Zero();    ///< the plan's p_WS (eq. 15 reference) [m]
     double nodes = 0.0;  ///< number of nodes 1..N in stance on this contact (eq. 15 is summed over nodes), >= 1
+    double box = 0.0;    ///< free slots: x-y half-width of the foothold bound around ref [m] (0: unbounded)
   };
   struct Params {
     std::array<double, kNx> x0{};  ///< measured body state in the node layout (w in W)

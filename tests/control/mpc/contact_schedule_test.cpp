@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -109,6 +110,8 @@ TEST(ContactScheduleTest, FootholdSlotsAreFixedOnTheGroundAndFreeAhead) {
   EXPECT_EQ(p.interval[0].slot[0], 0);
   EXPECT_EQ(p.interval[12].slot[0], 1);
   EXPECT_EQ(p.interval[5].slot[0], -1);  // swinging
+  // Its foothold box: the full 0.15 m, 0.8 s before touchdown (0.02 + 0.8 m/s x 0.8 s > 0.15).
+  EXPECT_DOUBLE_EQ(l1.box, cfg.foothold_box_m);
   // Right: R0 fixed, R1 lands at 1.85 (mid-time of interval 20 would be 1.8375: not in this horizon).
   EXPECT_TRUE(p.slot[4].used && p.slot[4].fixed);
   EXPECT_FALSE(p.slot[5].used);
@@ -134,6 +137,26 @@ TEST(ContactScheduleTest, NoStanceInTheWholeHorizonIsInfeasible) {
   P::Params p;
   EXPECT_EQ(BuildSchedule(plan, test::StandingState(plan, cfg, 0.2), cfg, &p), Status::kInfeasible);
   EXPECT_EQ(BuildSchedule(plan, test::StandingState(plan, cfg, 0.0), cfg, &p), Status::kOk);
+}
+
+TEST(ContactScheduleTest, FootholdBoxShrinksAsTouchdownNears) {
+  const MpcConfig cfg = test::DeterministicConfig();
+  const core::ContactPlan plan = test::MakeWalkPlan(6);  // the left foot lands at 1.1 s
+  P::Params p;
+  for (const double t0 : {0.3, 0.95, 1.0, 1.04}) {
+    ASSERT_EQ(BuildSchedule(plan, test::StandingState(plan, cfg, t0), cfg, &p), Status::kOk);
+    const P::SlotParams* l1 = nullptr;  // the slot of the left foot's next contact (plan contact 2)
+    for (const P::SlotParams& sp : p.slot)
+      if (sp.used && sp.contact == 2) l1 = &sp;
+    ASSERT_NE(l1, nullptr) << t0;
+    if (l1->fixed) continue;  // within half a node of touchdown: committed
+    const double want = std::min(cfg.foothold_box_m, cfg.foothold_box_min_m + cfg.foothold_reach_mps * (1.1 - t0));
+    EXPECT_NEAR(l1->box, want, 1e-12) << t0;
+  }
+  MpcConfig off = cfg;
+  off.foothold_box_m = 0.0;  // disabled: no bound
+  ASSERT_EQ(BuildSchedule(plan, test::StandingState(plan, off, 0.95), off, &p), Status::kOk);
+  for (const P::SlotParams& sp : p.slot) EXPECT_EQ(sp.box, 0.0);
 }
 
 }  // namespace
