@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 #include "firmware/rt_loop.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 
@@ -158,7 +159,11 @@ int RtLoop::Run() {
     rec.faults = supervisor_.faults().mask();
     rec.est_base = tel.state.q.head<3>();
     const core::Quat qb(tel.state.q(6), tel.state.q(3), tel.state.q(4), tel.state.q(5));
-    rec.rpy = qb.toRotationMatrix().eulerAngles(2, 1, 0).reverse();
+    // Z-Y-X (yaw, pitch, roll) in the usual ranges (|roll|, |yaw| <= pi, |pitch| <= pi/2); Eigen's eulerAngles()
+    // puts its first angle in [0, pi] and so flips all three near yaw = 0.
+    const core::Mat3 R = qb.toRotationMatrix();
+    rec.rpy = core::Vec3(std::atan2(R(2, 1), R(2, 2)), std::asin(std::clamp(-R(2, 0), -1.0, 1.0)),
+                         std::atan2(R(1, 0), R(0, 0)));
     rec.com = tel.com;
     rec.com_ref = tel.com_ref;
     for (std::size_t f = 0; f < 2; ++f) {
