@@ -13,6 +13,7 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
 endif()
 
 option(STRIDER_BUILD_TESTS "Build the tests and benchmarks" ON)
+option(STRIDER_BUILD_BENCH "Build strider-bench (with the tests)" ON)
 option(STRIDER_WITH_IPOPT "Build the MPC with Ipopt (else mpc_unavailable.cpp)" ON)
 option(STRIDER_WITH_ODE "Build the ODE simulator and strider-sim" ON)
 option(STRIDER_WITH_DART "Build the DART reference tests and benchmarks" ON)

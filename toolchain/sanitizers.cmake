@@ -7,4 +7,7 @@ if(STRIDER_SANITIZE)
   add_compile_options(-fsanitize=${STRIDER_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=all)
   add_link_options(-fsanitize=${STRIDER_SANITIZE})
   add_compile_definitions(STRIDER_SANITIZED=1)
+  # GCC 12's -Wmaybe-uninitialized reports false positives inside libstdc++ (std::regex, std::function) once the
+  # sanitizer instrumentation changes inlining; -Werror would stop the build on code that is not ours.
+  add_compile_options(-Wno-maybe-uninitialized)
 endif()

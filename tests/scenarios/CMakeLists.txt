@@ -4,7 +4,11 @@
 set(SIM $<TARGET_FILE:strider-sim>)
 set(CHECK /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_scenario.py)
 set(OUT ${CMAKE_CURRENT_BINARY_DIR})
-set(COMMON_EXPECT fell=false collisions=0 mpc.deadline_misses=0 rt_heap_allocations=0)
+set(COMMON_EXPECT fell=false collisions=0 rt_heap_allocations=0)
+# The MPC deadline is a wall-clock figure; sanitizer builds run 2-5x slower, so they check behaviour only.
+if(NOT STRIDER_SANITIZE)
+  list(APPEND COMMON_EXPECT mpc.deadline_misses=0)
+endif()
 
 add_test(NAME scenario_stand_sim_test
   COMMAND ${CHECK} ${SIM} ${OUT}/stand stand --expect ${COMMON_EXPECT} --max max_estimation_error_m=0.01)
@@ -25,3 +29,16 @@ add_test(NAME scenario_determinism_sim_test
 set_tests_properties(scenario_stand_sim_test scenario_walk_sim_test scenario_push_sim_test scenario_obstacle_sim_test
                      scenario_walk_800hz_sim_test scenario_determinism_sim_test
                      PROPERTIES LABELS sim RUN_SERIAL TRUE TIMEOUT 900)
+
+# Short campaigns (issue 9), seeded and lockstep, so their outcome is deterministic. Bounds: the obstacle campaign's
+# success rate is checked against a floor below the full campaign's rate (README), the push map's forward cells
+# against the paper's 97.5 N x 0.1 s.
+set(CHECK_CAMPAIGN /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_campaign.py ${SIM})
+add_test(NAME campaign_obstacles_short_sim_test
+  COMMAND ${CHECK_CAMPAIGN} ${PROJECT_SOURCE_DIR}/firmware/campaigns/obstacles_short.yaml ${OUT}/campaign_obstacles
+          obstacles --min-success-rate 0.5)
+add_test(NAME campaign_push_short_sim_test
+  COMMAND ${CHECK_CAMPAIGN} ${PROJECT_SOURCE_DIR}/firmware/campaigns/push_short.yaml ${OUT}/campaign_push
+          push --min-forward-impulse 9.75)
+set_tests_properties(campaign_obstacles_short_sim_test campaign_push_short_sim_test
+                     PROPERTIES LABELS "sim;campaign" RUN_SERIAL TRUE TIMEOUT 1200)

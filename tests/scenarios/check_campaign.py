@@ -1,0 +1,85 @@
+#!/usr/bin/env python3
+# SPDX-License-Identifier: MIT
+"""Runs a short campaign with strider-sim and checks it against bounds.
+
+  check_campaign.py SIM CAMPAIGN_FILE OUT_DIR obstacles --min-success-rate R
+  check_campaign.py SIM CAMPAIGN_FILE OUT_DIR push --min-forward-impulse NS
+
+obstacles: campaign.json has one entry per run with its parameters and summary, the totals agree with the runs,
+           every failed run has a reproducer (failures/<i>.yaml + .cmd), and the success rate is at least R.
+push:      every cell has a bisection result; the largest survived forward impulse of every phase is at least NS
+           (the paper's pushes: 97.5 N for 0.1 s = 9.75 N s).
+"""
+import argparse
+import json
+import os
+import subprocess
+import sys
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("sim")
+    ap.add_argument("campaign")
+    ap.add_argument("out")
+    ap.add_argument("kind", choices=["obstacles", "push"])
+    ap.add_argument("--min-success-rate", type=float, default=None)
+    ap.add_argument("--min-forward-impulse", type=float, default=None)
+    a = ap.parse_args()
+    cmd = [a.sim, "--campaign", a.campaign, "--out", a.out]
+    print(" ".join(cmd), flush=True)
+    rc = subprocess.call(cmd)
+    if rc != 0:
+        print("check_campaign: FAIL strider-sim exited %d" % rc)
+        return 1
+    with open(os.path.join(a.out, "campaign.json")) as f:
+        c = json.load(f)
+    failures = []
+
+    def check(what, ok):
+        print(("ok   " if ok else "FAIL ") + what)
+        if not ok:
+            failures.append(what)
+
+    if a.kind == "obstacles":
+        runs = c["runs"]
+        t = c["totals"]
+        ok_runs = [r for r in runs if r.get("success")]
+        check("%d runs, each with its summary" % len(runs), len(runs) == t["runs"] and all("summary" in r for r in runs))
+        check("totals agree with the runs (%d successes)" % len(ok_runs), t["successes"] == len(ok_runs))
+        for r in runs:
+            s = r["summary"]
+            want = (not s["fell"]) and s["collisions"] == 0 and s["goal_reached"]
+            check("run %d: success=%s matches fell=%s collisions=%s goal_reached=%s" %
+                  (r["index"], r["success"], s["fell"], s["collisions"], s["goal_reached"]), want == r["success"])
+            if not r["success"]:
+                base = os.path.join(a.out, "failures", str(r["index"]))
+                check("run %d: reproducer %s.yaml and .cmd written" % (r["index"], base),
+                      os.path.isfile(base + ".yaml") and os.path.isfile(base + ".cmd"))
+        rate = t["success_rate"]
+        if a.min_success_rate is not None:
+            check("success rate %.2f >= %.2f" % (rate, a.min_success_rate), rate >= a.min_success_rate - 1e-12)
+    else:
+        cells = c.get("cells", [])
+        check("%d cells with a bisection result" % len(cells),
+              len(cells) > 0 and all("max_survived_impulse_ns" in x for x in cells))
+        for x in cells:
+            print("  phase %s direction %s deg: survived %.2f N s (%d probes)" %
+                  (x["phase"], x["direction_deg"], x["max_survived_impulse_ns"], x["probes"]))
+        fwd = [x for x in cells if abs(float(x.get("direction_deg", 1.0))) < 1e-9]
+        if a.min_forward_impulse is not None:
+            check("forward cells present (%d)" % len(fwd), len(fwd) > 0)
+            for x in fwd:
+                check("phase %s: forward impulse survived %.2f N s >= %.2f N s" %
+                      (x["phase"], x["max_survived_impulse_ns"], a.min_forward_impulse),
+                      x["max_survived_impulse_ns"] >= a.min_forward_impulse)
+            pp = c["paper_push"]
+            check("campaign.json: paper push inside the survived region (%s, min forward %.2f N s)" %
+                  (pp["inside_survived_region"], pp["min_forward_survived_ns"]),
+                  pp["inside_survived_region"] == (pp["min_forward_survived_ns"] >= 9.75))
+    print("check_campaign: %s (%d failed checks)" % ("FAIL" if failures else "PASS", len(failures)))
+    return 1 if failures else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
