@@ -52,7 +52,7 @@ check "manifest package line is the .deb's version" grep -qxF "package: strider-
 build_type=$(sed -n 's/^CMAKE_BUILD_TYPE:[A-Z]*=//p' "$build/CMakeCache.txt")
 check "manifest build type is the tree's ($build_type)" grep -qxF "build_type: $build_type" "$manifest"
 sed '1,/^files:/d' "$manifest" | awk '{print $2}' | sort >"$tmp/listed"
-dpkg-deb --fsys-tarfile "$deb" | tar -t | sed -n 's|^\./usr/||p' | grep -v '/$' | grep -vx 'share/strider/MANIFEST' | sort >"$tmp/packaged"
+dpkg-deb --fsys-tarfile "$deb" | tar -t | sed -n 's|^\./usr/||p' | grep -v -e '/$' -e '^$' | grep -vx 'share/strider/MANIFEST' | sort >"$tmp/packaged"
 check "manifest lists exactly the packaged files (but itself)" diff "$tmp/packaged" "$tmp/listed"
 check "manifest file count line matches" grep -qx "files: $(wc -l <"$tmp/listed") (sha256, relative to the install prefix)" "$manifest"
 check "installed files match the manifest hashes" bash -c "cd '$usr' && sed '1,/^files:/d' share/strider/MANIFEST | sha256sum -c --strict --quiet -"
@@ -76,7 +76,8 @@ check "Depends from dpkg-shlibdeps (libc6, libstdc++6, Ipopt)" \
 check "Depends names iproute2 and systemd" bash -c "grep '^Depends:' '$tmp/control' | grep -q 'iproute2' && grep '^Depends:' '$tmp/control' | grep -q 'systemd'"
 dpkg-deb -e "$deb" "$tmp/control.d"
 check "maintainer scripts postinst/prerm/postrm are executable" test -x "$tmp/control.d/postinst" -a -x "$tmp/control.d/prerm" -a -x "$tmp/control.d/postrm"
-check "postinst does not start the controller" bash -c "! grep -Eq 'systemctl (start|restart|enable).*strider-fw' '$tmp/control.d/postinst'"
+check "postinst does not start the controller" bash -c \
+  "! grep -v '^[[:space:]]*#' '$tmp/control.d/postinst' | grep -Eq 'systemctl .*(start|restart|enable).*strider-fw'"
 
 echo "== systemd units"
 fw_unit="$usr/lib/systemd/system/strider-fw.service" can_unit="$usr/lib/systemd/system/strider-can.service"
