@@ -96,7 +96,8 @@ set -e
 t_end=$(date +%s)
 log "qemu exited with $qrc after $((t_end - t_start)) s (total, including the image build)"
 # The console with the firmware's lines, for the CTest log.
-grep -E "^(VCAN|STRIDER|strider-)" "$console" | sed 's/\r$//' || true
+# (The firmware's BIOS clears the screen with escape sequences, which can precede the first line: match anywhere.)
+grep -a -o -E "(VCAN|STRIDER|strider-).*" "$console" | sed 's/\r$//' || true
 if [[ $qrc -eq 124 ]]; then
   log "FAIL: qemu did not finish within 540 s"
   exit 1
@@ -112,7 +113,7 @@ check() {  # check DESCRIPTION CONDITION...
   shift
   if "$@"; then log "ok   $what"; else log "FAIL $what"; fail=1; fi
 }
-line() { grep -a "^$1" "$console" | sed 's/\r$//' | tail -1; }
+line() { { grep -a -o "$1.*" "$console" || true; } | sed 's/\r$//' | tail -1; }
 setup=$(line "VCAN-SETUP")
 walk_fw=$(line "VCAN-WALK STRIDER-FW RESULT")
 walk_bs=$(line "VCAN-WALK STRIDER-BUSIM RESULT")
@@ -128,7 +129,7 @@ check "stand + 4 steps: the walk ran to its end" test "$(field "$walk_fw" mode)"
 check "stand + 4 steps: no fall while controlled" test "$(field "$walk_bs" fell_under_control)" = "0"
 moved=$(field "$walk_bs" moved_x)
 check "stand + 4 steps: walked forward (moved_x = $moved m > 0.3 m)" awk -v m="${moved:-0}" 'BEGIN{exit !(m > 0.3)}'
-check "stand + 4 steps: replies were real CAN FD frames (rx_replies > 0)" \
+check "stand + 4 steps: replies were real CAN FD frames (rx_replies > 100000)" \
   awk -v n="$(field "$walk_fw" rx_replies)" 'BEGIN{exit !(n > 100000)}'
 check "fault: strider-fw exit 1 (runtime fault) ($fault_rc)" test "$(field "$fault_rc" fw)" = "1"
 check "fault: the first fault is bus_off on vcan1" test "$(field "$fault_fw" fault)/$(field "$fault_fw" fault_target)" = "bus_off/vcan1"
