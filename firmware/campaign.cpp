@@ -8,6 +8,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <deque>
 #include <filesystem>
 #include <fstream>
@@ -115,10 +116,19 @@ class ProcessPool {
     std::vector<char*> args;
     for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
     args.push_back(nullptr);
-    pid_t pid = 0;
-    if (posix_spawn(&pid, args[0], nullptr, nullptr, args.data(), environ) != 0) return false;
-    running_[pid] = tag;
-    return true;
+    // A failed spawn (e.g. the executable is being relinked, or the process table is full) is retried for 10 s
+    // before the campaign gives up, so one bad moment does not lose the runs done so far.
+    for (int attempt = 0; attempt < 10; ++attempt) {
+      pid_t pid = 0;
+      const int err = posix_spawn(&pid, args[0], nullptr, nullptr, args.data(), environ);
+      if (err == 0) {
+        running_[pid] = tag;
+        return true;
+      }
+      std::fprintf(stderr, "campaign: cannot start %s (%s); retrying in 1 s\n", args[0], std::strerror(err));
+      std::this_thread::sleep_for(std::chrono::seconds(1));
+    }
+    return false;
   }
   /// Waits for one child; returns its tag (-1 when none is running).
   int WaitOne() {
@@ -204,7 +214,9 @@ int RunObstacles(const CampaignSpec& spec, const std::string& exe, const std::st
     fs::create_directories(dir);
     std::ofstream(dir + "/scenario.yaml") << ScenarioToYaml(scenarios[static_cast<std::size_t>(i)]);
     if (!pool.Start(SimArgs(exe, dir, seeds[static_cast<std::size_t>(i)]), i)) {
-      std::fprintf(stderr, "campaign: cannot start %s\n", exe.c_str());
+      std::fprintf(stderr, "campaign: cannot start %s; stopped (the finished runs are in %s/runs)\n", exe.c_str(),
+                   out.c_str());
+      while (pool.busy()) pool.WaitOne();
       return 1;
     }
     while (!pool.done().empty()) {
@@ -339,7 +351,9 @@ int RunPushMap(const CampaignSpec& spec, const std::string& exe, const std::stri
       probe_dir[tag] = dir;
       busy[static_cast<std::size_t>(k)] = true;
       if (!pool.Start(SimArgs(exe, dir, seed), tag)) {
-        std::fprintf(stderr, "campaign: cannot start %s\n", exe.c_str());
+        std::fprintf(stderr, "campaign: cannot start %s; stopped (the finished runs are in %s/runs)\n", exe.c_str(),
+                     out.c_str());
+        while (pool.busy()) pool.WaitOne();
         return 1;
       }
       started = true;

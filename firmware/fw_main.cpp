@@ -170,13 +170,7 @@ int Main(int argc, char** argv) {
   // Controller and MPC. Bus-paced: time is virtual and advances one period per cycle, so the MPC is solved in the
   // loop's thread at its node instants (lockstep client) with no wall-clock budgets, as in strider-sim's lockstep:
   // the trajectory does not depend on the machine's speed (qemu). Wall clock: the MPC worker thread.
-  if (bus_paced) {
-    params.mpc.solver.time_budget_s = 0.0;
-    params.mpc.solver.max_cpu_time_s = 0.0;
-    params.mpc.solver.late_after_s = 0.0;
-    params.mpc.solver.time_budget_cold_s = 0.0;
-    params.mpc.solver.max_cpu_time_cold_s = 0.0;
-  }
+  if (bus_paced) mpc::DisableWallClockBudgets(&params.mpc.solver);
   mpc::MpcWorker worker;
   mpc::MpcWorkerOptions wo;
   wo.mode = bus_paced ? mpc::MpcWorkerOptions::Mode::kSynchronous : mpc::MpcWorkerOptions::Mode::kThreaded;

@@ -230,13 +230,7 @@ int Main(int argc, char** argv) {
   // reports solves whose wall time exceeded the node time). Real time: the MPC worker thread with its wall-clock
   // budgets, the log worker thread, and the loop on a SCHED_FIFO thread when granted.
   const bool realtime = cli.on("--realtime");
-  if (!realtime) {
-    params.mpc.solver.time_budget_s = 0.0;
-    params.mpc.solver.max_cpu_time_s = 0.0;
-    params.mpc.solver.late_after_s = 0.0;
-    params.mpc.solver.time_budget_cold_s = 0.0;
-    params.mpc.solver.max_cpu_time_cold_s = 0.0;
-  }
+  if (!realtime) mpc::DisableWallClockBudgets(&params.mpc.solver);
   mpc::MpcWorker worker;
   mpc::MpcWorkerOptions wo;
   wo.mode = realtime ? mpc::MpcWorkerOptions::Mode::kThreaded : mpc::MpcWorkerOptions::Mode::kSynchronous;

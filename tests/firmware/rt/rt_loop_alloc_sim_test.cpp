@@ -10,10 +10,9 @@
 #include <cstdio>
 #include <vector>
 
-#include "control/model/knee_coupling.hpp"
-#include "control/model/robot_model.hpp"
 #include "control/mpc/mpc_solver.hpp"
 #include "firmware/alloc_counter.hpp"
+#include "firmware/controller.hpp"
 #include "firmware/log_sink.hpp"
 #include "firmware/mpc_client.hpp"
 #include "firmware/rt_loop.hpp"
@@ -78,18 +77,6 @@ class AllocPerTick final : public TickObserver {
 };
 
 // The robot at the nominal stance, soles flat on z = 0, the sole midpoint at the world origin (as strider-sim).
-core::ConfigVector StandingConfiguration(const core::RobotDescription& desc, const ControllerParams& p) {
-  model::RobotModel m;
-  EXPECT_EQ(m.Init(desc), core::Status::kOk);
-  model::ReducedConfigVector qr = model::ReducedConfigVector::Zero();
-  qr(6) = 1.0;
-  qr.tail<core::kNumActuated>() = p.posture;
-  core::ConfigVector q0 = model::ExpandConfiguration(qr);
-  (void)m.Update(q0);
-  q0.head<3>() = -0.5 * (m.FramePose(m.FrameIndex("l_foot_contact")).p + m.FramePose(m.FrameIndex("r_foot_contact")).p);
-  return q0;
-}
-
 struct WalkRun {
   int rc = -1;
   LoopStats stats;
@@ -106,14 +93,11 @@ WalkRun RunWalk(double duration_s, AllocPerTick* observer) {
   sim::WorldConfig wc;
   wc.step_s = 1.0 / params.rate_hz;
   sim::World world(desc, wc);
-  EXPECT_EQ(world.SetState(StandingConfiguration(desc, params), core::VelocityVector::Zero()), core::Status::kOk);
+  EXPECT_EQ(world.SetState(NominalStandingConfiguration(desc, params.posture), core::VelocityVector::Zero()),
+            core::Status::kOk);
   sim::SimHal sim_hal(world);
   (void)sim_hal.joints().Enable();
-  params.mpc.solver.time_budget_s = 0.0;  // lockstep: bounded by iterations only (deterministic)
-  params.mpc.solver.max_cpu_time_s = 0.0;
-  params.mpc.solver.late_after_s = 0.0;
-  params.mpc.solver.time_budget_cold_s = 0.0;
-  params.mpc.solver.max_cpu_time_cold_s = 0.0;
+  mpc::DisableWallClockBudgets(&params.mpc.solver);  // lockstep: bounded by iterations only (deterministic)
   mpc::MpcSolver solver;
   EXPECT_EQ(solver.Init(params.mpc), core::Status::kOk);
   LockstepMpcClient mpc(solver, params.mpc_latency_s, params.mpc.dt);
