@@ -302,14 +302,12 @@ void Controller::FillReference(double t, const core::MpcPlan* plan, wbc::WbcRefe
     if (!swing_started_[i]) {
       swing_target_[i] = target;
       swing_xy_[i].Start(liftoff_pos_[i].head<2>(), target.head<2>(), t0, t1);
-      swing_t1_[i] = t1;
       swing_started_[i] = true;
-    } else if (s < p_.swing_freeze_fraction &&
-               ((target.head<2>() - swing_target_[i].head<2>()).norm() > 1e-4 || std::fabs(t1 - swing_t1_[i]) > 1e-6)) {
+    } else if (s < p_.swing_freeze_fraction && ((target.head<2>() - swing_target_[i].head<2>()).norm() > 1e-4 ||
+                                                std::fabs(t1 - swing_xy_[i].touchdown_time()) > 1e-6)) {
       // The planner or the MPC moved the touchdown: re-plan x-y from the current reference (no jump).
       swing_target_[i] = target;
       swing_xy_[i].Retarget(target.head<2>(), t, t1);
-      swing_t1_[i] = t1;
     }
     const wbc::SwingPoint sp =
         wbc::EvalSwing(liftoff_pos_[i], swing_target_[i], t0, t1, p_.swing_height_m, p_.swing_sink_m, t);

@@ -150,7 +150,6 @@ class Controller {
   std::array<core::Vec3, core::kNumFeet> liftoff_pos_{};
   std::array<core::Vec3, core::kNumFeet> swing_target_{};
   std::array<wbc::SwingPathXY, core::kNumFeet> swing_xy_{};  // x-y path, retargeted without jumps
-  std::array<double, core::kNumFeet> swing_t1_{};
   std::array<bool, core::kNumFeet> swing_started_{};
   core::JointCommandSet last_cmd_{};
   bool have_last_cmd_ = false;

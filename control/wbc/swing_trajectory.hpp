@@ -83,6 +83,7 @@ class SwingPathXY {
     }
   }
   const Vec2& target() const noexcept { return p1_; }
+  double touchdown_time() const noexcept { return t1_; }
 
  private:
   void Anchor(const Vec2& p0, const Vec2& v0, const Vec2& a0, const Vec2& p1, double ts, double t1) noexcept {
