@@ -18,6 +18,7 @@
 #include "firmware/config/urdf_loader.hpp"
 #include "firmware/params.hpp"
 #include "firmware/scenario.hpp"
+#include "firmware/sim_scenario.hpp"
 #include "firmware/version.hpp"
 #include "hal/socketcan/transport.hpp"
 #include "sim_hal/world/world.hpp"
@@ -69,20 +70,7 @@ int Main(int argc, char** argv) {
   wc.step_s = 1.0 / params.rate_hz;
   wc.seed = static_cast<std::uint64_t>(cli.integer("--seed"));
   wc.imu.enabled = cli.on("--imu-noise");
-  for (const auto& p : scenario.pushes) {
-    if (wc.num_pushes >= sim::kMaxPushes) throw core::ConfigError(scenario.source + ": too many pushes");
-    wc.pushes[static_cast<std::size_t>(wc.num_pushes++)] = sim::PushSpec{p.at_s, p.duration_s, p.force_n};
-  }
-  for (const auto& o : scenario.obstacles) {
-    sim::ObstacleSpec s;
-    s.shape = o.shape;
-    s.size = o.size;
-    s.start_W = o.start_xyz;
-    s.stop_W = o.stop_xyz;
-    s.move_start_s = o.move_start_s;
-    s.move_duration_s = o.move_duration_s;
-    wc.obstacles[static_cast<std::size_t>(wc.num_obstacles++)] = s;
-  }
+  firmware::AddScenarioEvents(scenario, &wc);
   sim::World world(desc, wc);
   const core::ConfigVector q0 = firmware::NominalStandingConfiguration(desc, params.posture);
   const core::VelocityVector v0 = core::VelocityVector::Zero();
