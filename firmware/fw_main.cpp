@@ -239,12 +239,7 @@ int Main(int argc, char** argv) {
   FwObserver observer(bus);
   RtLoop loop(hal::Hal{bus, bus, *obstacles, clock}, controller, desc, lc, log.get(), &observer);
   g_loop = &loop;
-  struct sigaction sa {};
-  sa.sa_handler = OnSignal;
-  sigemptyset(&sa.sa_mask);
-  sigaction(SIGTERM, &sa, nullptr);
-  sigaction(SIGINT, &sa, nullptr);
-  signal(SIGPIPE, SIG_IGN);
+  InstallStopSignals(OnSignal);
   const int rc = loop.Run();
   g_loop = nullptr;
   worker.Stop();

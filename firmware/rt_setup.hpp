@@ -45,6 +45,10 @@ RtGrant SetUpWorkerThread(int priority, int cpu);
 /// Same, for another thread (e.g. a std::thread started by a library) given its native handle.
 RtGrant SetUpThread(std::uint64_t native_handle, int priority, int cpu);
 
+/// SIGTERM and SIGINT call `on_stop` (which must be async-signal-safe: set a flag); SIGPIPE is ignored, so a closed
+/// peer socket is an error return, not the end of the process. @rt init-only
+void InstallStopSignals(void (*on_stop)(int));
+
 /// CLOCK_MONOTONIC with absolute-deadline sleeps (clock_nanosleep TIMER_ABSTIME, EINTR-safe). @rt safe
 class MonotonicClock final : public hal::Clock {
  public:

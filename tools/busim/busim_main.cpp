@@ -17,6 +17,7 @@
 #include "firmware/cli.hpp"
 #include "firmware/config/urdf_loader.hpp"
 #include "firmware/params.hpp"
+#include "firmware/rt_setup.hpp"
 #include "firmware/scenario.hpp"
 #include "firmware/sim_scenario.hpp"
 #include "firmware/version.hpp"
@@ -97,12 +98,7 @@ int Main(int argc, char** argv) {
                    std::make_unique<sc::SocketCanTransport>(topo.buses[b].interface, topo.buses[b].fd));
   }
 
-  struct sigaction sa {};
-  sa.sa_handler = OnSignal;
-  sigemptyset(&sa.sa_mask);
-  sigaction(SIGTERM, &sa, nullptr);
-  sigaction(SIGINT, &sa, nullptr);
-  signal(SIGPIPE, SIG_IGN);
+  firmware::InstallStopSignals(OnSignal);
 
   if (!cli.on("--quiet")) {
     std::fprintf(stderr, "strider-busim: %zu buses (%s..%s), %zu fault(s), step %.4f s, bus-paced\n",
