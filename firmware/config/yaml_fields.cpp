@@ -212,6 +212,11 @@ std::vector<YamlMap> YamlMap::Maps(const std::string& key, bool required) {
 
 void YamlMap::Finish() const {
   for (const auto& kv : node_) {
+    // A key can be any YAML node ("[a, b]: 1", "{x: 1}: 2"); only scalar keys can name a field.
+    if (!kv.first.IsScalar())
+      throw core::ConfigError(origin_ + ": " + (path_.empty() ? std::string("the document") : path_) +
+                              " has a key that is not a plain name (line " + std::to_string(kv.first.Mark().line + 1) +
+                              ")");
     const std::string k = kv.first.as<std::string>();
     if (used_.count(k) == 0) {
       std::string allowed;

@@ -41,6 +41,12 @@ TEST(ScenarioTest, UnknownKeysAreErrorsNamingTheKey) {
                          "step_time_s: 0.75, start_s: 1, stride: 3}\n");
   EXPECT_NE(e.find("walk.stride"), std::string::npos) << e;
   EXPECT_NE(e.find("unknown key"), std::string::npos) << e;
+  // Keys that are lists or maps (found by fuzz_topology_parser) are errors naming where they are, not a crash.
+  const auto seq_key = ErrorOf("name: a\nduration_s: 3\n[x, y]: 1\n");
+  EXPECT_NE(seq_key.find("not a plain name (line 3)"), std::string::npos) << seq_key;
+  const auto map_key = ErrorOf("name: a\nduration_s: 3\nwalk: {steps: 2, step_length_m: 0.2, step_width_m: 0.2, "
+                               "step_time_s: 0.75, start_s: 1, {k: v}: 2}\n");
+  EXPECT_NE(map_key.find("walk has a key that is not a plain name"), std::string::npos) << map_key;
 }
 
 TEST(ScenarioTest, OutOfRangeValuesNameTheFieldAndTheRange) {

@@ -1,6 +1,6 @@
 # SPDX-License-Identifier: MIT
 # libFuzzer targets (frame decoder, topology parser), built with clang in a separate configuration by the test and
-# run briefly (20 s each). Label unit: it runs in CI with the other fast tests.
+# run for a fixed number of inputs from a fixed seed (deterministic; about 20 s each here, 120 s at most).
 add_test(NAME fuzz_can_test COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run_fuzz.sh ${PROJECT_SOURCE_DIR}
-         ${CMAKE_CURRENT_BINARY_DIR}/work 20)
+         ${CMAKE_CURRENT_BINARY_DIR}/work 120 20000)
 set_tests_properties(fuzz_can_test PROPERTIES LABELS "unit;fuzz" TIMEOUT 900 SKIP_RETURN_CODE 77)

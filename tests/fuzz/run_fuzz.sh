@@ -1,10 +1,13 @@
 #!/usr/bin/env bash
 # SPDX-License-Identifier: MIT
-# Builds the libFuzzer targets with clang in WORK_DIR and runs each briefly from a seed corpus.
-#   run_fuzz.sh SOURCE_DIR WORK_DIR SECONDS
+# Builds the libFuzzer targets with clang in WORK_DIR and runs each from a seed corpus.
+#   run_fuzz.sh SOURCE_DIR WORK_DIR SECONDS [RUNS]
+# With RUNS (the CTest), each target runs that many inputs from a fixed seed (-seed=1), so a CI result does not depend
+# on how fast the machine is; SECONDS is then only a guard. Without RUNS it fuzzes for SECONDS with a random seed
+# (exploration: tests/fuzz/run_fuzz.sh . /tmp/fuzz 600).
 # Exit 0 pass, 1 a fuzzer found a crash (its reproducer is in WORK_DIR/artifacts), 77 skipped (no clang).
 set -euo pipefail
-src=$1 work=$2 secs=${3:-20}
+src=$1 work=$2 secs=${3:-20} runs=${4:-}
 cxx=$(command -v clang++ || command -v clang++-14 || true)
 if [[ -z "$cxx" ]]; then
   echo "fuzz: SKIP: clang++ (with libFuzzer) is not installed (apt-get install clang)"
@@ -27,12 +30,19 @@ head -c 8 /dev/zero >>"$work/corpus_frames/busoff"
 printf '\x04\x48\x80\x01\x00\x00\x18\x04\x00\x00' >"$work/corpus_frames/imu_fd"
 head -c 64 /dev/zero >>"$work/corpus_frames/imu_fd"
 printf '\x00\x07\x02\x01\x00\x00\x06' >"$work/corpus_frames/short"
+# Regression inputs: a sequence used as a key made the unknown-key check throw yaml-cpp's BadConversion (CI, stop 11).
+printf 'buses:\n  - {name: can0, [a, b]: 1}\n' >"$work/corpus_topology/regress_seq_key"
+printf '{k: v}: 2\n' >"$work/corpus_topology/regress_map_key"
 fail=0
 for t in fuzz_topology_parser fuzz_frame_decoder; do
-  [[ $t == fuzz_frame_decoder ]] && corpus="$work/corpus_frames"
+  # The frame decoder is ~30x faster per input than the YAML parser, so it gets 30x the runs.
+  n=$runs
+  [[ $t == fuzz_frame_decoder ]] && corpus="$work/corpus_frames" && n=${runs:+$((runs * 30))}
   [[ $t == fuzz_topology_parser ]] && corpus="$work/corpus_topology"
-  echo "fuzz: $t for ${secs} s"
-  if ! "$work/build/$t" -max_total_time="$secs" -max_len=4096 -rss_limit_mb=2048 -timeout=10 \
+  limit=(-max_total_time="$secs")
+  [[ -n "$n" ]] && limit=(-runs="$n" -seed=1 -max_total_time="$secs")
+  echo "fuzz: $t: ${n:+$n runs from seed 1, }at most ${secs} s"
+  if ! "$work/build/$t" "${limit[@]}" -max_len=4096 -rss_limit_mb=2048 -timeout=10 \
        -artifact_prefix="$work/artifacts/$t-" -print_final_stats=1 "$corpus" >"$work/$t.log" 2>&1; then
     tail -60 "$work/$t.log"
     echo "fuzz: FAIL $t (reproducer in $work/artifacts)"
