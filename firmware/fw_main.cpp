@@ -21,6 +21,7 @@
 #include "firmware/cli.hpp"
 #include "firmware/config/urdf_loader.hpp"
 #include "firmware/controller.hpp"
+#include "firmware/fault_json.hpp"
 #include "firmware/json_writer.hpp"
 #include "firmware/log_sink.hpp"
 #include "firmware/mpc_client.hpp"
@@ -168,17 +169,12 @@ int Main(int argc, char** argv) {
   bus.SetClock(&clock);
 
   // Controller and MPC. Bus-paced: time is virtual and advances one period per cycle, so the MPC is solved in the
-  // loop's thread at its node instants (lockstep client) with no wall-clock budgets, as in strider-sim's lockstep:
-  // the trajectory does not depend on the machine's speed (qemu). Wall clock: the MPC worker thread.
-  if (bus_paced) mpc::DisableWallClockBudgets(&params.mpc.solver);
-  mpc::MpcWorker worker;
-  mpc::MpcWorkerOptions wo;
-  wo.mode = bus_paced ? mpc::MpcWorkerOptions::Mode::kSynchronous : mpc::MpcWorkerOptions::Mode::kThreaded;
-  const core::Status ms = worker.Init(params.mpc, wo);
-  if (ms != core::Status::kOk) throw core::ConfigError(std::string("mpc: solver init failed: ") + core::ToString(ms));
-  LockstepMpcClient lockstep_client(worker.solver(), params.mpc_latency_s, params.mpc.dt);
-  ThreadedMpcClient threaded_client(worker, params.mpc.dt);
-  MpcClient& mpc_client = bus_paced ? static_cast<MpcClient&>(lockstep_client) : threaded_client;
+  // loop's thread at its node instants (MpcRuntime, as in strider-sim's lockstep): the trajectory does not depend on
+  // the machine's speed (qemu). Wall clock: the MPC worker thread.
+  MpcRuntime mpc_runtime;
+  mpc_runtime.Init(params.mpc, params.mpc_latency_s, !bus_paced);
+  MpcClient& mpc_client = mpc_runtime.client();
+  mpc::MpcWorker& worker = mpc_runtime.worker();
   Controller controller;
   controller.Init(desc, params, &mpc_client);
   if (scenario.walk.enabled) {
@@ -304,20 +300,7 @@ int Main(int argc, char** argv) {
     j.String("mode_final", ToString(loop.mode()));
     j.Integer("cycles", static_cast<long long>(st.cycles));
     j.Integer("rt_heap_allocations", static_cast<long long>(st.rt_heap_allocations));
-    j.BeginArray("faults");
-    for (int id = 1; id < static_cast<int>(core::FaultId::kCount); ++id) {
-      const auto fid = static_cast<core::FaultId>(id);
-      if (!faults.has(fid)) continue;
-      const core::FaultRecord& r = faults.record(fid);
-      j.BeginObject()
-          .String("id", core::ToString(fid))
-          .Integer("cycle", static_cast<long long>(r.cycle))
-          .Integer("index", r.index)
-          .String("target", FaultTarget(r, bus))
-          .Number("value", r.value)
-          .EndObject();
-    }
-    j.EndArray();
+    FaultsJson(j, faults, [&bus](const core::FaultRecord& r) { return FaultTarget(r, bus); });
     j.BeginArray("buses");
     for (int b = 0; b < bus.num_buses(); ++b) {
       const sc::BusStats& s = bus.stats(b);

@@ -22,6 +22,7 @@
 #include "firmware/cli.hpp"
 #include "firmware/config/urdf_loader.hpp"
 #include "firmware/controller.hpp"
+#include "firmware/fault_json.hpp"
 #include "firmware/json_writer.hpp"
 #include "firmware/linear_histogram.hpp"
 #include "firmware/log_sink.hpp"
@@ -346,19 +347,7 @@ int Main(int argc, char** argv) {
     LoopStatsJson(j, "period_error_us", st.period_error_us);
     j.EndObject();
     j.String("mode_final", ToString(loop.mode()));
-    j.BeginArray("faults");
-    for (int id = 1; id < static_cast<int>(core::FaultId::kCount); ++id) {
-      const auto fid = static_cast<core::FaultId>(id);
-      if (!loop.faults().has(fid)) continue;
-      const core::FaultRecord& r = loop.faults().record(fid);
-      j.BeginObject()
-          .String("id", core::ToString(fid))
-          .Integer("cycle", static_cast<long long>(r.cycle))
-          .Integer("index", r.index)
-          .Number("value", r.value)
-          .EndObject();
-    }
-    j.EndArray();
+    FaultsJson(j, loop.faults());
     if (stepper) {
       j.Integer("sim_failed_steps", stepper->failed_steps());
       j.Integer("sim_world_allocations", static_cast<long long>(world_allocations));

@@ -3,6 +3,7 @@
 
 #include <exception>
 
+#include "control/core/status.hpp"
 #include "firmware/alloc_counter.hpp"
 
 namespace strider::firmware {
@@ -45,6 +46,23 @@ const core::MpcPlan& ThreadedMpcClient::Latest(double) noexcept {
     if (++received_ > 1 && p.solve_ms > deadline_s_ * 1e3) ++misses_;
   }
   return worker_.plan();
+}
+
+void MpcRuntime::Init(mpc::MpcConfig config, double latency_s, bool threaded) {
+  if (!threaded) mpc::DisableWallClockBudgets(&config.solver);
+  mpc::MpcWorkerOptions wo;
+  wo.mode = threaded ? mpc::MpcWorkerOptions::Mode::kThreaded : mpc::MpcWorkerOptions::Mode::kSynchronous;
+  const core::Status ms = worker_.Init(config, wo);
+  if (ms != core::Status::kOk) throw core::ConfigError(std::string("mpc: solver init failed: ") + core::ToString(ms));
+  if (threaded)
+    threaded_.emplace(worker_, config.dt);
+  else
+    lockstep_.emplace(worker_.solver(), latency_s, config.dt);
+}
+
+MpcClient& MpcRuntime::client() noexcept {
+  if (threaded_) return *threaded_;
+  return *lockstep_;
 }
 
 }  // namespace strider::firmware

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 
 #include "control/core/messages/mpc_plan.hpp"
 #include "control/mpc/mpc_input.hpp"
@@ -75,6 +76,25 @@ class ThreadedMpcClient final : public MpcClient {
   std::uint64_t received_ = 0;
   double last_ms_ = 0.0;
   int last_iterations_ = 0;
+};
+
+/// The MPC as a program runs it: the worker and the client the RT loop talks to.
+/// Threaded (real time): the worker thread with its wall-clock budgets, started later by worker().Start().
+/// Not threaded (lockstep sim, bus-paced firmware): solved in the loop's thread at its node instants and bounded by
+/// the iteration caps only (DisableWallClockBudgets), so the trajectory does not depend on the machine's speed or
+/// load; deadline_misses still counts solves whose wall time exceeded the node time.
+class MpcRuntime {
+ public:
+  /// ConfigError when the solver cannot be initialised. @rt init-only
+  void Init(mpc::MpcConfig config, double latency_s, bool threaded);
+  /// The client for Controller::Init (valid after Init).
+  MpcClient& client() noexcept;
+  mpc::MpcWorker& worker() noexcept { return worker_; }
+
+ private:
+  mpc::MpcWorker worker_;
+  std::optional<LockstepMpcClient> lockstep_;
+  std::optional<ThreadedMpcClient> threaded_;
 };
 
 }  // namespace strider::firmware

@@ -18,6 +18,7 @@
 #include "firmware/cli.hpp"
 #include "firmware/config/urdf_loader.hpp"
 #include "firmware/controller.hpp"
+#include "firmware/fault_json.hpp"
 #include "firmware/json_writer.hpp"
 #include "firmware/log_sink.hpp"
 #include "firmware/mpc_client.hpp"
@@ -212,20 +213,13 @@ int Main(int argc, char** argv) {
   sim::SimHal sim_hal(world);
   (void)sim_hal.joints().Enable();
 
-  // Controller, MPC, loop. Lockstep: the MPC is solved synchronously at its snapshot instants and bounded by its
-  // iteration caps only, so the trajectory does not depend on the machine's speed or load (deadline_misses still
-  // reports solves whose wall time exceeded the node time). Real time: the MPC worker thread with its wall-clock
-  // budgets, the log worker thread, and the loop on a SCHED_FIFO thread when granted.
+  // Controller, MPC, loop. Lockstep: the MPC is solved synchronously at its snapshot instants (MpcRuntime). Real
+  // time: the MPC worker thread, the log worker thread, and the loop on a SCHED_FIFO thread when granted.
   const bool realtime = cli.on("--realtime");
-  if (!realtime) mpc::DisableWallClockBudgets(&params.mpc.solver);
-  mpc::MpcWorker worker;
-  mpc::MpcWorkerOptions wo;
-  wo.mode = realtime ? mpc::MpcWorkerOptions::Mode::kThreaded : mpc::MpcWorkerOptions::Mode::kSynchronous;
-  const core::Status ms = worker.Init(params.mpc, wo);
-  if (ms != core::Status::kOk) throw core::ConfigError(std::string("mpc: solver init failed: ") + core::ToString(ms));
-  LockstepMpcClient lockstep_client(worker.solver(), params.mpc_latency_s, params.mpc.dt);
-  ThreadedMpcClient threaded_client(worker, params.mpc.dt);
-  MpcClient& mpc_client = realtime ? static_cast<MpcClient&>(threaded_client) : lockstep_client;
+  MpcRuntime mpc_runtime;
+  mpc_runtime.Init(params.mpc, params.mpc_latency_s, realtime);
+  MpcClient& mpc_client = mpc_runtime.client();
+  mpc::MpcWorker& worker = mpc_runtime.worker();
   Controller controller;
   controller.Init(desc, params, &mpc_client);
   LoopConfig lc;
@@ -325,19 +319,7 @@ int Main(int argc, char** argv) {
   j.EndObject();
   j.Integer("rt_heap_allocations", static_cast<long long>(st.rt_heap_allocations));
   j.String("mode_final", ToString(loop.mode()));
-  j.BeginArray("faults");
-  for (int id = 1; id < static_cast<int>(core::FaultId::kCount); ++id) {
-    const auto fid = static_cast<core::FaultId>(id);
-    if (!loop.faults().has(fid)) continue;
-    const core::FaultRecord& r = loop.faults().record(fid);
-    j.BeginObject()
-        .String("id", core::ToString(fid))
-        .Integer("cycle", static_cast<long long>(r.cycle))
-        .Integer("index", r.index)
-        .Number("value", r.value)
-        .EndObject();
-  }
-  j.EndArray();
+  FaultsJson(j, loop.faults());
   j.Number("max_estimation_error_m", observer.max_estimation_error());
   j.Integer("wbc_failures", static_cast<long long>(st.wbc_failures));
   j.Integer("log_drops", static_cast<long long>(log.drops()));
