@@ -176,16 +176,22 @@ int Jobs(const CampaignSpec& s) {
   return n == 0 ? 1 : static_cast<int>(n);
 }
 
-std::vector<std::string> SimArgs(const std::string& exe, const std::string& dir, std::uint64_t seed) {
-  return {exe, "--scenario", dir + "/scenario.yaml", "--out", dir, "--seed", std::to_string(seed), "--quiet"};
+std::vector<std::string> SimArgs(const CampaignSpec& spec, const std::string& exe, const std::string& dir,
+                                 std::uint64_t seed) {
+  std::vector<std::string> a = {exe, "--scenario", dir + "/scenario.yaml", "--out", dir, "--seed", std::to_string(seed),
+                                "--quiet"};
+  if (!spec.config.empty()) a.insert(a.end(), {"--config", spec.config});
+  return a;
 }
 
-void WriteFailure(const std::string& out, int index, const std::string& run_dir, std::uint64_t seed) {
+void WriteFailure(const CampaignSpec& spec, const std::string& out, int index, const std::string& run_dir,
+                  std::uint64_t seed) {
   fs::create_directories(out + "/failures");
   fs::copy_file(run_dir + "/scenario.yaml", out + "/failures/" + std::to_string(index) + ".yaml",
                 fs::copy_options::overwrite_existing);
   std::ofstream(out + "/failures/" + std::to_string(index) + ".cmd")
-      << "strider-sim --scenario failures/" << index << ".yaml --seed " << seed << " --out rerun_" << index << "\n";
+      << "strider-sim --scenario failures/" << index << ".yaml --seed " << seed
+      << (spec.config.empty() ? "" : " --config '" + spec.config + "'") << " --out rerun_" << index << "\n";
 }
 
 // ---- Obstacle campaign -----------------------------------------------------------------------------------------
@@ -203,7 +209,7 @@ int RunObstacles(const CampaignSpec& spec, const std::string& exe, const std::st
     RunOutcome o = ReadOutcome(dir);
     const bool success = o.finished && !o.fell && o.collisions == 0 && (!spec.base.goal_x_m || o.goal);
     if (success) ++ok;
-    else WriteFailure(out, tag, dir, seeds[static_cast<std::size_t>(tag)]);
+    else WriteFailure(spec, out, tag, dir, seeds[static_cast<std::size_t>(tag)]);
     outcome[static_cast<std::size_t>(tag)] = std::move(o);
     progress.Update(++done, ok, "runs");
   };
@@ -213,7 +219,7 @@ int RunObstacles(const CampaignSpec& spec, const std::string& exe, const std::st
     const std::string dir = out + "/runs/" + std::to_string(i);
     fs::create_directories(dir);
     std::ofstream(dir + "/scenario.yaml") << ScenarioToYaml(scenarios[static_cast<std::size_t>(i)]);
-    if (!pool.Start(SimArgs(exe, dir, seeds[static_cast<std::size_t>(i)]), i)) {
+    if (!pool.Start(SimArgs(spec, exe, dir, seeds[static_cast<std::size_t>(i)]), i)) {
       std::fprintf(stderr, "campaign: cannot start %s; stopped (the finished runs are in %s/runs)\n", exe.c_str(),
                    out.c_str());
       while (pool.busy()) pool.WaitOne();
@@ -232,6 +238,7 @@ int RunObstacles(const CampaignSpec& spec, const std::string& exe, const std::st
 
   JsonWriter j;
   j.BeginObject().String("name", spec.name).String("kind", spec.kind).Integer("seed", static_cast<long long>(spec.seed));
+  j.String("config", spec.config);
   j.BeginArray("runs");
   for (int i = 0; i < n; ++i) {
     const Scenario& s = scenarios[static_cast<std::size_t>(i)];
@@ -350,7 +357,7 @@ int RunPushMap(const CampaignSpec& spec, const std::string& exe, const std::stri
       probe_cell[tag] = k;
       probe_dir[tag] = dir;
       busy[static_cast<std::size_t>(k)] = true;
-      if (!pool.Start(SimArgs(exe, dir, seed), tag)) {
+      if (!pool.Start(SimArgs(spec, exe, dir, seed), tag)) {
         std::fprintf(stderr, "campaign: cannot start %s; stopped (the finished runs are in %s/runs)\n", exe.c_str(),
                      out.c_str());
         while (pool.busy()) pool.WaitOne();
@@ -371,6 +378,7 @@ int RunPushMap(const CampaignSpec& spec, const std::string& exe, const std::stri
 
   JsonWriter j;
   j.BeginObject().String("name", spec.name).String("kind", spec.kind).Integer("seed", static_cast<long long>(spec.seed));
+  j.String("config", spec.config);
   j.Number("push_duration_s", p.duration_s).Number("tolerance_ns", p.tolerance_ns);
   j.Numbers("impulse_range_ns", {p.impulse_ns.lo, p.impulse_ns.hi});
   j.BeginArray("cells");

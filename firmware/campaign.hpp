@@ -48,6 +48,7 @@ struct CampaignSpec {
   Scenario base;     ///< the walk every run starts from (duration, walk, goal)
   ObstacleCampaign obstacles;
   PushCampaign push;
+  std::string config;  ///< controller parameter file given to every run (strider-sim --config); "" = defaults
 };
 
 /// @throws core::ConfigError naming the key and its allowed range. @rt init-only

@@ -165,6 +165,14 @@ void ApplyParamsYaml(const std::string& yaml, const std::string& origin, Control
     p->planner.predict_motion = f->Bool("predict_motion", p->planner.predict_motion);
     p->planner.side_choice = f->Bool("side_choice", p->planner.side_choice);
     p->planner.max_iterations = f->Int("max_iterations", 1, 1000, p->planner.max_iterations);
+    // Relative-distance bounds (eq. 4-5), in the frame of the previous contact; |y| for the mirrored side.
+    p->planner.rd_x_min_m = f->Double("rd_x_min_m", -0.5, 0.0, "m", p->planner.rd_x_min_m);
+    p->planner.rd_x_max_m = f->Double("rd_x_max_m", 0.05, 0.6, "m", p->planner.rd_x_max_m);
+    p->planner.rd_y_min_m = f->Double("rd_y_min_m", 0.05, 0.3, "m", p->planner.rd_y_min_m);
+    p->planner.rd_y_max_m = f->Double("rd_y_max_m", 0.15, 0.6, "m", p->planner.rd_y_max_m);
+    if (p->planner.rd_y_max_m < p->planner.rd_y_min_m + 0.05)
+      f->Fail("rd_y_max_m", "= " + std::to_string(p->planner.rd_y_max_m) + " must be at least rd_y_min_m + 0.05 m (" +
+                               std::to_string(p->planner.rd_y_min_m + 0.05) + " m)");
     f->Finish();
   }
   if (auto g = top.OptionalMap("gait")) {

@@ -159,7 +159,7 @@ int Main(int argc, char** argv) {
   Cli cli("strider-sim", "Runs the Strider controller against the ODE simulation of DRACO3 (lockstep by default).");
   cli.AddString("--scenario", "NAME|FILE", "built-in scenario (stand, walk, push, obstacle) or a scenario file", "stand");
   cli.AddString("--out", "DIR", "output directory for summary.json, log.csv, timing.csv, footsteps.csv", "");
-  cli.AddString("--config", "FILE", "controller parameter overrides (YAML; see firmware/params/default.yaml)", "");
+  cli.AddString("--config", "FILE", "controller parameter overrides (YAML; the keys and their ranges: README, Controller parameters)", "");
   cli.AddString("--model", "FILE", "robot model file (URDF)", DataDir() + "/robot/draco3.urdf");
   cli.AddInt("--seed", 0, 4294967295LL, "seed of the simulation's random processes (IMU noise)", 1);
   cli.AddDouble("--duration", 0.0, 3600.0, "override the scenario duration [s] (0: the scenario's)", 0.0);
@@ -174,7 +174,12 @@ int Main(int argc, char** argv) {
   if (!cli.Parse(argc, argv, VersionText("strider-sim"))) return 0;
 
   if (cli.given("--campaign")) {
-    const CampaignSpec spec = LoadCampaign(cli.str("--campaign"));
+    CampaignSpec spec = LoadCampaign(cli.str("--campaign"));
+    if (cli.given("--config")) {  // every run gets it; checked here so a bad file fails before 100 runs do
+      spec.config = fs::absolute(cli.str("--config")).string();
+      ControllerParams check = DefaultParams(config::LoadUrdf(cli.str("--model")));
+      ApplyParamsFile(spec.config, &check);
+    }
     const std::string out = cli.given("--out") ? cli.str("--out") : "out/" + spec.name;
     std::error_code ec;
     const std::string self = fs::read_symlink("/proc/self/exe", ec).string();

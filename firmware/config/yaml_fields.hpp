@@ -52,10 +52,11 @@ class YamlMap {
 
   std::string Where(const std::string& key) const;  ///< "file: path.key"
   const std::string& origin() const { return origin_; }
+  /// Throws ConfigError "file: path.key what" (also for checks across fields, after they were read).
+  [[noreturn]] void Fail(const std::string& key, const std::string& what) const;
 
  private:
   YAML::Node Get(const std::string& key) const;
-  [[noreturn]] void Fail(const std::string& key, const std::string& what) const;
 
   YAML::Node node_;
   std::string origin_;
