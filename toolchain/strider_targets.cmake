@@ -29,6 +29,12 @@ endfunction()
 
 function(strider_add_test)
   cmake_parse_arguments(A "" "NAME;TIMEOUT" "SRCS;DEPS;LABELS;ARGS" ${ARGN})
+  # Sanitizer builds leave out the allocation proofs (label no_alloc): ASan and TSan supply their own operator new and
+  # malloc, so the counter's interposition cannot hold there, and tools/test --sanitize does not run them (they run in
+  # the Release build). Not building them saves about a third of the ASan build.
+  if(STRIDER_SANITIZE AND "no_alloc" IN_LIST A_LABELS)
+    return()
+  endif()
   add_executable(${A_NAME} ${A_SRCS})
   target_link_libraries(${A_NAME} PRIVATE strider::warnings strider::test_support GTest::gtest GTest::gtest_main
                         ${A_DEPS})

@@ -31,9 +31,11 @@ list(TRANSFORM RT_PATH_SRCS PREPEND ${PROJECT_SOURCE_DIR}/)
 strider_add_test(NAME rt_path_eigen_guard_test LABELS unit no_alloc
   SRCS rt_path_eigen_guard_test.cpp ${RT_PATH_SRCS}
   DEPS strider::core yaml-cpp PkgConfig::URDFDOM)
-target_compile_options(rt_path_eigen_guard_test PRIVATE -UNDEBUG)
-target_compile_definitions(rt_path_eigen_guard_test PRIVATE EIGEN_RUNTIME_NO_MALLOC
-  STRIDER_SOURCE_DATA_DIR="${PROJECT_SOURCE_DIR}/firmware")
+if(TARGET rt_path_eigen_guard_test)  # not in sanitizer builds
+  target_compile_options(rt_path_eigen_guard_test PRIVATE -UNDEBUG)
+  target_compile_definitions(rt_path_eigen_guard_test PRIVATE EIGEN_RUNTIME_NO_MALLOC
+    STRIDER_SOURCE_DATA_DIR="${PROJECT_SOURCE_DIR}/firmware")
+endif()
 
 # Compute budget of one tick: instruction count under callgrind (deterministic; loose regression bounds, ~4.5x and
 # ~6x the figures measured at the time of writing: 1.08 M per WALK tick, 0.16 M per STAND tick). Not labelled unit:
