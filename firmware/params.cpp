@@ -88,6 +88,11 @@ ControllerParams DefaultParams(const core::RobotDescription& desc) {
   p.wbc.kd_swing = p.stand.kd;
   p.damping_kd = p.stand.kd;
 
+  // Planner: steps at most 0.35 m wide (the optimiser's default, 0.45 m, is DRACO3's reach). Wider steps are
+  // reachable but not balanceable with 0.15 s of double stance; the campaign figures behind 0.35 m are in
+  // control/footstep/footstep_optimiser.hpp ("Constants").
+  p.planner.rd_y_max_m = 0.35;
+
   // MPC: mass and the locked inertia of the nominal stance, from the model.
   model::RobotModel m;
   if (m.Init(desc) != core::Status::kOk) throw core::ConfigError("robot model: " + std::string(m.init_error()));

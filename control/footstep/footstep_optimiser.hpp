@@ -52,11 +52,18 @@
 //       does not prevent crossing: the inner bound is self-collision).
 //     y_max = 0.45 m: 0.19 m between the hips + 0.13 m abduction offset per leg with the pelvis in the middle:
 //       atan(0.13 / 0.683) = 10.8 deg (hip_aa allows 45 deg outward), leg length sqrt(0.683^2 + 0.13^2) = 0.695 m.
+//       That is reach. The walking controller (firmware DefaultParams) narrows it to 0.35 m for balance: with
+//       0.15 s of double stance and line-contact feet the CoM cannot follow a 0.4 m-wide step, the MPC runs into
+//       its iteration cap and the robot falls in the single stance after it. Measured on the obstacle campaign
+//       (firmware/campaigns/obstacles.yaml, runs 0-49, strider-sim --campaign ... --config with
+//       planner.rd_y_max_m): 0.30 -> 34/50 successes, 0.35 -> 36, 0.40 -> 31, 0.45 -> 28; on 50 held-out runs
+//       (campaign seed 2) 0.45 -> 20/50, 0.35 -> 37/50.
 //     x_max = 0.40 m, x_min = -0.25 m: at the corner (0.40, 0.45) each leg reaches (0.20, 0.13) from its hip, length
 //       sqrt(0.683^2 + 0.20^2 + 0.13^2) = 0.723 m < 0.733 m; backward steps are shorter because hip_fe extends only
-//       30 deg. Lateral drift per pair of steps is y_max - y_min = 0.33 m (muvt's [0.15, 0.25] allowed 0.05 m per
-//       step, DESIGN §8), enough for the 0.5-0.8 m whole-body detour around a 0.3 m sphere in 2-3 steps; forward
-//       steps may shorten, down to -0.25 m.
+//       30 deg. Lateral drift per pair of steps is y_max - y_min: 0.33 m here, 0.23 m in the walking controller (muvt's
+//       [0.15, 0.25] allowed 0.05 m per step, DESIGN §8); the 0.5-0.8 m whole-body detour around a 0.3 m sphere
+//       takes 2-3 pairs of steps here, 3-4 pairs (4.5-6 s, within the 16-contact horizon) in the controller;
+//       forward steps may shorten, down to -0.25 m.
 //   d_th = 0.2 m (paper). collision_margin_m = 1 cm, sigma_c = 1 cm (muvt's S = 0.01 m): stiffness 1e4 /m^2 against
 //   the prior's 44 /m^2 (along) and 4 /m^2 (across), so the equilibrium penetration of the margin is below 1 mm and
 //   d >= d_th holds at the optimum.
