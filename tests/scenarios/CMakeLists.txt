@@ -36,7 +36,7 @@ set_tests_properties(scenario_stand_sim_test scenario_walk_sim_test scenario_pus
 set(CHECK_CAMPAIGN /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_campaign.py ${SIM})
 add_test(NAME campaign_obstacles_short_sim_test
   COMMAND ${CHECK_CAMPAIGN} ${PROJECT_SOURCE_DIR}/firmware/campaigns/obstacles_short.yaml ${OUT}/campaign_obstacles
-          obstacles --min-success-rate 0.5)
+          obstacles --min-success-rate 0.6)
 add_test(NAME campaign_push_short_sim_test
   COMMAND ${CHECK_CAMPAIGN} ${PROJECT_SOURCE_DIR}/firmware/campaigns/push_short.yaml ${OUT}/campaign_push
           push --min-forward-impulse 9.75)
