@@ -85,7 +85,7 @@ int Main(int argc, char** argv) {
   Cli cli("strider-fw",
           "The Strider robot image: the controller against DRACO3's SocketCAN joint drivers and IMU (or "
           "strider-busim).");
-  cli.AddString("--config", "FILE", "controller parameter overrides (YAML; the keys and their ranges: README, Controller parameters)", "");
+  cli.AddString("--config", "FILE", kConfigFlagHelp, "");
   cli.AddString("--topology", "FILE", "CAN bus topology (YAML)", DataDir() + "/params/can_topology.yaml");
   cli.AddString("--interfaces", "LIST", "replace the topology's interface names, in bus order (vcan0,..,vcan4)");
   cli.AddString("--scenario", "NAME|FILE", "stand, walk or a scenario file (its walk and duration are used)",

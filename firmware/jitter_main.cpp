@@ -176,7 +176,7 @@ int Main(int argc, char** argv) {
              "histogram range printed and written [us] (1 us bins; larger values count as overflow)", 2000);
   cli.AddSwitch("--no-histogram", "do not print the histogram (the JSON still has it)");
   cli.AddString("--log-dir", "DIR", "also run the log path: LogWorker thread writing DIR/log.csv, DIR/timing.csv", "");
-  cli.AddString("--config", "FILE", "controller parameter overrides (YAML; the keys and their ranges: README, Controller parameters)", "");
+  cli.AddString("--config", "FILE", kConfigFlagHelp, "");
   cli.AddString("--model", "FILE", "robot model file (URDF)", DataDir() + "/robot/draco3.urdf");
   cli.AddSwitch("--quiet", "print only the summary lines");
   if (!cli.Parse(argc, argv, VersionText("strider-jitter"))) return 0;

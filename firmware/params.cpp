@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 #include "firmware/params.hpp"
 
+#include <cstdio>
 #include <fstream>
 #include <sstream>
 
@@ -175,9 +176,12 @@ void ApplyParamsYaml(const std::string& yaml, const std::string& origin, Control
     p->planner.rd_x_max_m = f->Double("rd_x_max_m", 0.05, 0.6, "m", p->planner.rd_x_max_m);
     p->planner.rd_y_min_m = f->Double("rd_y_min_m", 0.05, 0.3, "m", p->planner.rd_y_min_m);
     p->planner.rd_y_max_m = f->Double("rd_y_max_m", 0.15, 0.6, "m", p->planner.rd_y_max_m);
-    if (p->planner.rd_y_max_m < p->planner.rd_y_min_m + 0.05)
-      f->Fail("rd_y_max_m", "= " + std::to_string(p->planner.rd_y_max_m) + " must be at least rd_y_min_m + 0.05 m (" +
-                               std::to_string(p->planner.rd_y_min_m + 0.05) + " m)");
+    if (p->planner.rd_y_max_m < p->planner.rd_y_min_m + 0.05) {
+      char what[96];
+      std::snprintf(what, sizeof what, "= %g must be at least rd_y_min_m + 0.05 m (%g m)", p->planner.rd_y_max_m,
+                    p->planner.rd_y_min_m + 0.05);
+      f->Fail("rd_y_max_m", what);
+    }
     f->Finish();
   }
   if (auto g = top.OptionalMap("gait")) {

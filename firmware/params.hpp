@@ -18,9 +18,12 @@ core::ActuatedVector NominalPosture();
 /// about the CoM at the nominal stance, torso axes), torque limits from the URDF efforts. @rt init-only
 ControllerParams DefaultParams(const core::RobotDescription& desc);
 
-/// Applies the overrides of a YAML parameter file (see firmware/params/default.yaml for every key).
+/// Applies the overrides of a YAML parameter file (every key and its range: README, "Controller parameters").
 /// @throws core::ConfigError naming the file, key and allowed range. @rt init-only
 void ApplyParamsFile(const std::string& path, ControllerParams* params);
+/// The --config flag's help text (strider-sim, strider-fw, strider-jitter).
+inline constexpr const char* kConfigFlagHelp =
+    "controller parameter overrides (YAML; the keys and their ranges: README, Controller parameters)";
 void ApplyParamsYaml(const std::string& yaml, const std::string& origin, ControllerParams* params);
 
 }  // namespace strider::firmware

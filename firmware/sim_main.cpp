@@ -159,7 +159,7 @@ int Main(int argc, char** argv) {
   Cli cli("strider-sim", "Runs the Strider controller against the ODE simulation of DRACO3 (lockstep by default).");
   cli.AddString("--scenario", "NAME|FILE", "built-in scenario (stand, walk, push, obstacle) or a scenario file", "stand");
   cli.AddString("--out", "DIR", "output directory for summary.json, log.csv, timing.csv, footsteps.csv", "");
-  cli.AddString("--config", "FILE", "controller parameter overrides (YAML; the keys and their ranges: README, Controller parameters)", "");
+  cli.AddString("--config", "FILE", kConfigFlagHelp, "");
   cli.AddString("--model", "FILE", "robot model file (URDF)", DataDir() + "/robot/draco3.urdf");
   cli.AddInt("--seed", 0, 4294967295LL, "seed of the simulation's random processes (IMU noise)", 1);
   cli.AddDouble("--duration", 0.0, 3600.0, "override the scenario duration [s] (0: the scenario's)", 0.0);
