@@ -69,7 +69,6 @@ struct MpcSolverOptions {
   std::vector<std::pair<std::string, int>> integer_options;
 };
 
-/// Model constants and policy of the MPC. Validated by MpcSolver::Init (ConfigError names the field).
 /// Lockstep / bus-paced time: no wall-clock budget, CPU-time limit or lateness check, only the iteration caps, so
 /// the trajectory does not depend on the machine's speed.
 inline void DisableWallClockBudgets(MpcSolverOptions* o) noexcept {
@@ -80,6 +79,7 @@ inline void DisableWallClockBudgets(MpcSolverOptions* o) noexcept {
   o->max_cpu_time_cold_s = 0.0;
 }
 
+/// Model constants and policy of the MPC. Validated by MpcSolver::Init (ConfigError names the field).
 struct MpcConfig {
   double mass = 39.15;  ///< robot mass m [kg]
   /// Constant centroidal inertia in the body (torso) frame B [kg m^2]. The firmware computes it from the robot model

@@ -10,7 +10,6 @@
 #include <cstdio>
 #include <vector>
 
-#include "control/mpc/mpc_solver.hpp"
 #include "firmware/alloc_counter.hpp"
 #include "firmware/controller.hpp"
 #include "firmware/log_sink.hpp"
@@ -76,7 +75,6 @@ class AllocPerTick final : public TickObserver {
   std::vector<int> injected_;
 };
 
-// The robot at the nominal stance, soles flat on z = 0, the sole midpoint at the world origin (as strider-sim).
 struct WalkRun {
   int rc = -1;
   LoopStats stats;
@@ -97,20 +95,11 @@ WalkRun RunWalk(double duration_s, AllocPerTick* observer) {
             core::Status::kOk);
   sim::SimHal sim_hal(world);
   (void)sim_hal.joints().Enable();
-  mpc::DisableWallClockBudgets(&params.mpc.solver);  // lockstep: bounded by iterations only (deterministic)
-  mpc::MpcSolver solver;
-  EXPECT_EQ(solver.Init(params.mpc), core::Status::kOk);
-  LockstepMpcClient mpc(solver, params.mpc_latency_s, params.mpc.dt);
+  MpcRuntime mpc_runtime;  // lockstep: solved in the loop's thread, bounded by iterations only (deterministic)
+  mpc_runtime.Init(params.mpc, params.mpc_latency_s, /*threaded=*/false);
   Controller controller;
-  controller.Init(desc, params, &mpc);
-  footstep::NominalParams w;
-  w.steps = scenario.walk.steps;
-  w.step_length_m = scenario.walk.step_length_m;
-  w.step_width_m = scenario.walk.step_width_m;
-  w.step_time_s = scenario.walk.step_time_s;
-  w.double_stance_s = 2.0 * params.mpc.dt;
-  w.start_s = scenario.walk.start_s;
-  controller.ScheduleWalk(w);
+  controller.Init(desc, params, &mpc_runtime.client());
+  controller.ScheduleWalk(NominalWalk(scenario, params.mpc.dt));
   LoopConfig lc;
   lc.rate_hz = params.rate_hz;
   lc.duration_s = duration_s;
@@ -127,7 +116,7 @@ WalkRun RunWalk(double duration_s, AllocPerTick* observer) {
   log.Stop();
   r.stats = loop.stats();
   r.faults = loop.faults();
-  r.mpc_solves = mpc.solves();
+  r.mpc_solves = mpc_runtime.client().solves();
   r.base_x = world.ground_truth().q(0);
   return r;
 }
