@@ -22,6 +22,12 @@ option(STRIDER_WERROR "Treat warnings as errors" ON)
 set(STRIDER_SANITIZE "" CACHE STRING "Sanitizers: '', 'address,undefined' or 'thread'")
 option(STRIDER_CONTROL_ONLY "Build only the control libraries and their unit tests (cross builds)" OFF)
 
+# Python (CAN link generator, test checkers, plots): Debian's interpreter, the one that has the packages tools/setup
+# installs, whatever python3 comes first on PATH (pyenv, conda, a venv).
+if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python3_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "Python interpreter with python3-yaml (tools/setup)")
+endif()
+
 list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/toolchain)
 include(warnings)
 include(sanitizers)

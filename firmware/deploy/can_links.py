@@ -1,4 +1,4 @@
-#!/usr/bin/env python3
+#!/usr/bin/python3
 # SPDX-License-Identifier: MIT
 # Build-time generator: CAN topology YAML (firmware/params/can_topology*.yaml) -> the link settings strider-can-up
 # applies at boot, one line per interface: "IFACE bitrate=N [dbitrate=N] fd=on|off restart-ms=N txqueuelen=N".

@@ -45,7 +45,7 @@ done <"$src/tests/cross/qemu_exclusions.txt"
 
 # Build only what the unit tests that run need (not the sim tests, tools or excluded binaries).
 ctest --test-dir "$build" -L unit --show-only=json-v1 >"$work/tests.json"
-mapfile -t targets < <(python3 - "$work/tests.json" "${exclude_tests[@]}" <<'PY'
+mapfile -t targets < <(/usr/bin/python3 - "$work/tests.json" "${exclude_tests[@]}" <<'PY'
 import json, os, sys
 excluded = set(sys.argv[2:])
 for t in json.load(open(sys.argv[1]))["tests"]:
@@ -59,7 +59,7 @@ cmake --build "$build" -j "$jobs" --target "${targets[@]}" >"$work/build.log" 2>
 echo "built ${#targets[@]} test binaries [$(elapsed)]"
 
 echo "== the tests are aarch64 binaries run through qemu-aarch64-static -L $sysroot"
-python3 - "$work/tests.json" "$sysroot" "${exclude_tests[@]}" >"$work/tests.txt" <<'PY' || { cat "$work/tests.txt"; echo "FAIL: test commands"; exit 1; }
+/usr/bin/python3 - "$work/tests.json" "$sysroot" "${exclude_tests[@]}" >"$work/tests.txt" <<'PY' || { cat "$work/tests.txt"; echo "FAIL: test commands"; exit 1; }
 import json, subprocess, sys
 tests = json.load(open(sys.argv[1]))["tests"]
 sysroot, excluded = sys.argv[2], set(sys.argv[3:])

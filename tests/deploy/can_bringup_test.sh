@@ -14,8 +14,8 @@ failures=0
 ok() { echo "ok   $1"; }
 no() { echo "FAIL $1"; [[ ! -f "$tmp/why" ]] || sed 's/^/       /' "$tmp/why"; rm -f "$tmp/why"; failures=$((failures + 1)); }
 
-python3 "$gen" --topology "$src/firmware/params/can_topology.yaml" --out "$tmp/fd.conf" --print-interfaces >"$tmp/ifaces"
-python3 - "$src/firmware/params/can_topology.yaml" "$tmp/fd.conf" >"$tmp/why" 2>&1 <<'PY' && ok "FD topology: every bus with its bitrate, data bitrate, fd on" || no "FD topology"
+/usr/bin/python3 "$gen" --topology "$src/firmware/params/can_topology.yaml" --out "$tmp/fd.conf" --print-interfaces >"$tmp/ifaces"
+/usr/bin/python3 - "$src/firmware/params/can_topology.yaml" "$tmp/fd.conf" >"$tmp/why" 2>&1 <<'PY' && ok "FD topology: every bus with its bitrate, data bitrate, fd on" || no "FD topology"
 import sys, yaml
 buses = yaml.safe_load(open(sys.argv[1]))["buses"]
 lines = [l.split() for l in open(sys.argv[2]) if l.strip() and not l.startswith("#")]
@@ -26,7 +26,7 @@ for b, l in zip(buses, lines):
 PY
 [[ "$(paste -sd, "$tmp/ifaces")" == "can0,can1,can2,can3,can4" ]] && ok "--print-interfaces lists can0..can4" || no "--print-interfaces: $(paste -sd, "$tmp/ifaces")"
 
-python3 "$gen" --topology "$src/firmware/params/can_topology_classic.yaml" --out "$tmp/classic.conf" --restart-ms 250 --txqueuelen 64
+/usr/bin/python3 "$gen" --topology "$src/firmware/params/can_topology_classic.yaml" --out "$tmp/classic.conf" --restart-ms 250 --txqueuelen 64
 grep -qx "can0 bitrate=1000000 fd=off restart-ms=250 txqueuelen=64" "$tmp/classic.conf" && ok "classic topology: fd=off, no dbitrate, options applied" || { cp "$tmp/classic.conf" "$tmp/why"; no "classic topology"; }
 
 cat >"$tmp/half.yaml" <<'Y'
@@ -34,16 +34,16 @@ buses:
   - {interface: can7, bitrate: 500000, data_bitrate: 2000000, fd: true}
   - {interface: can8, bitrate: 250000, fd: false}
 Y
-python3 "$gen" --topology "$tmp/half.yaml" --out "$tmp/half.conf" --restart-ms 0
+/usr/bin/python3 "$gen" --topology "$tmp/half.yaml" --out "$tmp/half.conf" --restart-ms 0
 grep -qx "can7 bitrate=500000 dbitrate=2000000 fd=on restart-ms=0 txqueuelen=1000" "$tmp/half.conf" &&
   grep -qx "can8 bitrate=250000 fd=off restart-ms=0 txqueuelen=1000" "$tmp/half.conf" &&
   ok "other rates per bus; restart-ms 0 (off)" || { cp "$tmp/half.conf" "$tmp/why"; no "other rates"; }
 printf 'buses:\n  - {interface: can0, bitrate: 1000000}\n  - {interface: can0, bitrate: 1000000}\n' >"$tmp/dup.yaml"
-rc=0; python3 "$gen" --topology "$tmp/dup.yaml" --out "$tmp/dup.conf" 2>"$tmp/why" || rc=$?
+rc=0; /usr/bin/python3 "$gen" --topology "$tmp/dup.yaml" --out "$tmp/dup.conf" 2>"$tmp/why" || rc=$?
 [[ $rc -eq 2 ]] && grep -q "buses\[1\].interface 'can0' appears twice" "$tmp/why" && ok "duplicate interface: exit 2 naming it" || no "duplicate interface (exit $rc)"
 
 printf 'buses:\n  - {interface: can0, bitrate: -5, fd: false}\n' >"$tmp/bad.yaml"
-rc=0; python3 "$gen" --topology "$tmp/bad.yaml" --out "$tmp/bad.conf" 2>"$tmp/why" || rc=$?
+rc=0; /usr/bin/python3 "$gen" --topology "$tmp/bad.yaml" --out "$tmp/bad.conf" 2>"$tmp/why" || rc=$?
 [[ $rc -eq 2 ]] && grep -q 'buses\[0\].bitrate must be a positive integer' "$tmp/why" && ok "bad bitrate: exit 2 naming buses[0].bitrate" || no "bad bitrate (exit $rc)"
 
 "$up" --dry-run "$tmp/fd.conf" >"$tmp/cmds"

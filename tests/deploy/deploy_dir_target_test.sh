@@ -92,7 +92,7 @@ for kv in "Type=oneshot" "RemainAfterExit=yes" "Before=strider-fw.service" \
   check "strider-can.service: $kv" grep -qxF "$kv" "$can_unit"
 done
 check "strider-can.service waits for every topology interface's device" bash -c \
-  "for i in \$(python3 -c 'import yaml,sys; print(\" \".join(b[\"interface\"] for b in yaml.safe_load(open(sys.argv[1]))[\"buses\"]))' '$src/firmware/params/can_topology.yaml'); do grep -q \"^After=.*sys-subsystem-net-devices-\$i.device\" '$can_unit' || exit 1; done"
+  "for i in \$(/usr/bin/python3 -c 'import yaml,sys; print(\" \".join(b[\"interface\"] for b in yaml.safe_load(open(sys.argv[1]))[\"buses\"]))' '$src/firmware/params/can_topology.yaml'); do grep -q \"^After=.*sys-subsystem-net-devices-\$i.device\" '$can_unit' || exit 1; done"
 if command -v systemd-analyze >/dev/null; then
   # verify checks the Exec paths on this machine: verify copies whose paths point into the directory target.
   mkdir -p "$tmp/units"
@@ -105,7 +105,7 @@ if command -v systemd-analyze >/dev/null; then
 fi
 
 echo "== CAN bring-up"
-python3 - "$src/firmware/params/can_topology.yaml" >"$tmp/can.expected" <<'PY'
+/usr/bin/python3 - "$src/firmware/params/can_topology.yaml" >"$tmp/can.expected" <<'PY'
 import sys, yaml
 for b in yaml.safe_load(open(sys.argv[1]))["buses"]:
     i = b["interface"]

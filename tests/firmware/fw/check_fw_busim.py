@@ -1,4 +1,4 @@
-#!/usr/bin/env python3
+#!/usr/bin/python3
 # SPDX-License-Identifier: MIT
 """Host integration of the robot image: strider-fw against strider-busim over socketpair(AF_UNIX, SOCK_SEQPACKET)
 transports (the same 16/72-byte frames as AF_CAN), bus-paced so that the run does not depend on the machine's speed.
