@@ -17,22 +17,25 @@
 #include "control/core/fault.hpp"
 #include "control/core/status.hpp"
 #include "control/mpc/mpc_worker.hpp"
-#include "firmware/can_topology_file.hpp"
-#include "firmware/cli.hpp"
-#include "firmware/config/urdf_loader.hpp"
-#include "firmware/controller.hpp"
-#include "firmware/fault_json.hpp"
-#include "firmware/json_writer.hpp"
-#include "firmware/log_sink.hpp"
-#include "firmware/mpc_client.hpp"
-#include "firmware/params.hpp"
-#include "firmware/rt_loop.hpp"
-#include "firmware/rt_setup.hpp"
-#include "firmware/scenario.hpp"
-#include "firmware/version.hpp"
+#include "firmware/loaders/can_topology_file.hpp"
+#include "firmware/loaders/cli.hpp"
+#include "firmware/loaders/urdf_loader.hpp"
+#include "control/locomotion/controller.hpp"
+#include "firmware/runtime/fault_json.hpp"
+#include "firmware/runtime/json_writer.hpp"
+#include "firmware/runtime/log_sink.hpp"
+#include "firmware/runtime/mpc_runtime.hpp"
+#include "firmware/runtime/startup.hpp"
+#include "firmware/loaders/params.hpp"
+#include "firmware/runtime/rt_loop.hpp"
+#include "firmware/runtime/rt_setup.hpp"
+#include "firmware/loaders/scenario.hpp"
+#include "firmware/loaders/version.hpp"
 #include "hal/socketcan/socketcan_joint_bus.hpp"
 #include "hal/socketcan/transport.hpp"
-#include "hal/socketcan/udp_obstacle_source.hpp"
+#include "hal/null/null_hal.hpp"
+#include "hal/posix/monotonic_clock.hpp"
+#include "hal/udp_obstacles/udp_obstacle_source.hpp"
 
 namespace strider::firmware {
 namespace {
@@ -115,9 +118,9 @@ int Main(int argc, char** argv) {
   const bool quiet = cli.on("--quiet");
 
   // Configuration: everything is checked before any bus is opened (bad input -> exit 2).
-  const core::RobotDescription desc = config::LoadUrdf(cli.str("--model"));
-  ControllerParams params = DefaultParams(desc);
-  if (cli.given("--config")) ApplyParamsFile(cli.str("--config"), &params);
+  const RobotSetup setup = LoadRobotSetup(cli.str("--model"), cli.str("--config"));
+  const core::RobotDescription& desc = setup.desc;
+  const ControllerParams& params = setup.params;
   sc::Topology topo = LoadTopologyFile(cli.str("--topology"));
   if (cli.given("--interfaces")) RenameInterfaces(cli.str("--interfaces"), &topo);
   sc::ValidateAgainstRobot(topo, desc);
@@ -160,10 +163,10 @@ int Main(int argc, char** argv) {
   }
   std::unique_ptr<hal::ObstacleSource> obstacles;
   if (cli.integer("--obstacle-port") > 0)
-    obstacles = std::make_unique<sc::UdpObstacleSource>(static_cast<int>(cli.integer("--obstacle-port")));
+    obstacles = std::make_unique<hal::udp::UdpObstacleSource>(static_cast<int>(cli.integer("--obstacle-port")));
   else
-    obstacles = std::make_unique<sc::NoObstacles>();
-  MonotonicClock wall_clock;
+    obstacles = std::make_unique<hal::NullObstacleSource>();
+  hal::MonotonicClock wall_clock;
   sc::BusPacedClock paced_clock(bus, static_cast<std::int64_t>(cli.num("--bus-wait-ms") * 1e6));
   hal::Clock& clock = bus_paced ? static_cast<hal::Clock&>(paced_clock) : static_cast<hal::Clock&>(wall_clock);
   bus.SetClock(&clock);
@@ -171,22 +174,16 @@ int Main(int argc, char** argv) {
   // Controller and MPC. Bus-paced: time is virtual and advances one period per cycle, so the MPC is solved in the
   // loop's thread at its node instants (MpcRuntime, as in strider-sim's lockstep): the trajectory does not depend on
   // the machine's speed (qemu). Wall clock: the MPC worker thread.
-  MpcRuntime mpc_runtime;
-  mpc_runtime.Init(params.mpc, params.mpc_latency_s, !bus_paced);
-  MpcClient& mpc_client = mpc_runtime.client();
-  mpc::MpcWorker& worker = mpc_runtime.worker();
-  Controller controller;
-  controller.Init(desc, params, &mpc_client);
-  if (scenario.walk.enabled) {
-    controller.ScheduleWalk(NominalWalk(scenario, params.mpc.dt));
-  }
-  LoopConfig lc;
-  lc.rate_hz = params.rate_hz;
-  lc.duration_s = duration;
-  lc.stand_ramp_s = params.stand_ramp_s;
-  lc.damping_s = cli.num("--initial-damping-s");
-  lc.walk_after_stand = scenario.walk.enabled;
-  lc.lockstep = bus_paced;
+  StackOptions so;
+  so.threaded_mpc = !bus_paced;
+  so.lockstep = bus_paced;
+  so.duration_s = duration;
+  so.initial_damping_s = cli.num("--initial-damping-s");
+  so.walk_after_stand = scenario.walk.enabled;
+  ControllerStack stack(setup, &scenario, so);
+  locomotion::MpcClient& mpc_client = stack.mpc_client();
+  mpc::MpcWorker& worker = stack.mpc_runtime().worker();
+  locomotion::Controller& controller = stack.controller();
   std::unique_ptr<LogSink> log;
   if (cli.given("--out")) {
     std::error_code ec;
@@ -233,7 +230,7 @@ int Main(int argc, char** argv) {
                            bus.num_buses(), bus_paced ? "bus-paced" : "monotonic", scenario.name.c_str(), duration);
 
   FwObserver observer(bus);
-  RtLoop loop(hal::Hal{bus, bus, *obstacles, clock}, controller, desc, lc, log.get(), &observer);
+  RtLoop loop(hal::Hal{bus, bus, *obstacles, clock}, controller, desc, stack.loop_config(), log.get(), &observer);
   g_loop = &loop;
   InstallStopSignals(OnSignal);
   const int rc = loop.Run();

@@ -18,20 +18,22 @@
 #include "control/core/status.hpp"
 #include "control/model/knee_coupling.hpp"
 #include "control/model/robot_model.hpp"
-#include "firmware/alloc_counter.hpp"
-#include "firmware/cli.hpp"
-#include "firmware/config/urdf_loader.hpp"
-#include "firmware/controller.hpp"
-#include "firmware/fault_json.hpp"
-#include "firmware/json_writer.hpp"
-#include "firmware/linear_histogram.hpp"
-#include "firmware/log_sink.hpp"
-#include "firmware/mpc_client.hpp"
-#include "firmware/null_hal.hpp"
-#include "firmware/params.hpp"
-#include "firmware/rt_loop.hpp"
-#include "firmware/rt_setup.hpp"
-#include "firmware/version.hpp"
+#include "firmware/alloc_counter/alloc_counter.hpp"
+#include "firmware/loaders/cli.hpp"
+#include "firmware/loaders/urdf_loader.hpp"
+#include "control/locomotion/controller.hpp"
+#include "firmware/runtime/fault_json.hpp"
+#include "firmware/runtime/json_writer.hpp"
+#include "firmware/runtime/linear_histogram.hpp"
+#include "firmware/runtime/log_sink.hpp"
+#include "control/locomotion/standing_configuration.hpp"
+#include "firmware/runtime/startup.hpp"
+#include "firmware/loaders/params.hpp"
+#include "firmware/runtime/rt_loop.hpp"
+#include "firmware/runtime/rt_setup.hpp"
+#include "firmware/loaders/version.hpp"
+#include "hal/null/null_hal.hpp"
+#include "hal/posix/monotonic_clock.hpp"
 #include "sim_hal/sim_hal.hpp"
 #include "sim_hal/world/world.hpp"
 
@@ -59,14 +61,14 @@ class MeasuringClock final : public hal::Clock {
   }
 
  private:
-  MonotonicClock mono_;
+  hal::MonotonicClock mono_;
   Histogram* period_;
   Histogram* compute_;
   std::int64_t last_wake_ns_ = -1;
 };
 
 /// Standing only: the MPC is never asked for a plan.
-class NoMpcClient final : public MpcClient {
+class NoMpcClient final : public locomotion::MpcClient {
  public:
   void Submit(const mpc::MpcInput&) noexcept override {}
   const core::MpcPlan& Latest(double) noexcept override { return plan_; }
@@ -197,13 +199,18 @@ int Main(int argc, char** argv) {
                      std::to_string(sysconf(_SC_NPROCESSORS_CONF) - 1) + "]"};
 
   // Init (may throw ConfigError -> exit 2, nothing started).
-  const core::RobotDescription desc = config::LoadUrdf(cli.str("--model"));
-  ControllerParams params = DefaultParams(desc);
-  if (cli.given("--config")) ApplyParamsFile(cli.str("--config"), &params);
-  params.rate_hz = rate;
+  RobotSetup setup = LoadRobotSetup(cli.str("--model"), cli.str("--config"));
+  setup.params.rate_hz = rate;
+  const core::RobotDescription& desc = setup.desc;
+  const ControllerParams& params = setup.params;
   NoMpcClient mpc;
-  Controller controller;
-  controller.Init(desc, params, &mpc);
+  StackOptions so;
+  so.threaded_mpc = false;
+  so.lockstep = false;
+  so.duration_s = duration;
+  so.initial_damping_s = 0.002;
+  so.walk_after_stand = false;
+  ControllerStack stack(setup, nullptr, so, &mpc);
 
   auto period_error = std::make_unique<Histogram>();
   auto compute = std::make_unique<Histogram>();
@@ -211,14 +218,14 @@ int Main(int argc, char** argv) {
 
   std::unique_ptr<sim::World> world;
   std::unique_ptr<sim::SimHal> sim_devices;
-  std::unique_ptr<NullHal> null_hal;
+  std::unique_ptr<hal::NullHal> null_hal;
   std::unique_ptr<WorldStepper> stepper;
   std::optional<hal::Hal> loop_hal;
   if (use_sim) {
     sim::WorldConfig wc;
     wc.step_s = 1.0 / rate;
     world = std::make_unique<sim::World>(desc, wc);
-    const core::ConfigVector q0 = NominalStandingConfiguration(desc, params.posture);
+    const core::ConfigVector q0 = locomotion::NominalStandingConfiguration(stack.controller().model(), params.posture);
     if (world->SetState(q0, core::VelocityVector::Zero()) != core::Status::kOk)
       throw core::ConfigError("simulation: cannot place the robot: " + std::string(world->last_error()));
     (void)world->Step();  // first step outside the loop: ODE sizes its arena here
@@ -227,25 +234,18 @@ int Main(int argc, char** argv) {
     stepper = std::make_unique<WorldStepper>(*world);
     loop_hal.emplace(hal::Hal{sim_devices->joints(), sim_devices->imu(), sim_devices->obstacles(), clock});
   } else {
-    null_hal = std::make_unique<NullHal>(desc, params.posture, clock);
+    null_hal = std::make_unique<hal::NullHal>(desc, params.posture, clock);
     (void)null_hal->joints.Enable();
     loop_hal.emplace(null_hal->hal());
   }
 
-  LoopConfig lc;
-  lc.rate_hz = rate;
-  lc.duration_s = duration;
-  lc.stand_ramp_s = params.stand_ramp_s;
-  lc.damping_s = 0.002;
-  lc.walk_after_stand = false;
-  lc.lockstep = false;
   LogSink log;
   const bool logging = cli.given("--log-dir");
   if (logging) {
     log.Open(cli.str("--log-dir"));
     log.StartWorker();
   }
-  RtLoop loop(*loop_hal, controller, desc, lc, logging ? &log : nullptr, stepper.get());
+  RtLoop loop(*loop_hal, stack.controller(), desc, stack.loop_config(), logging ? &log : nullptr, stepper.get());
 
   // Real-time set-up of this (the loop's) thread, checked.
   const RtGrant grant = SetUpRealtimeThread(req);

@@ -14,21 +14,24 @@
 #include "control/core/status.hpp"
 #include "control/model/knee_coupling.hpp"
 #include "control/mpc/mpc_solver.hpp"
-#include "firmware/campaign.hpp"
-#include "firmware/cli.hpp"
-#include "firmware/config/urdf_loader.hpp"
-#include "firmware/controller.hpp"
-#include "firmware/fault_json.hpp"
-#include "firmware/json_writer.hpp"
-#include "firmware/log_sink.hpp"
-#include "firmware/mpc_client.hpp"
-#include "firmware/params.hpp"
-#include "firmware/rt_loop.hpp"
-#include "firmware/rt_setup.hpp"
-#include "firmware/scenario.hpp"
-#include "firmware/sim_scenario.hpp"
-#include "firmware/timing_stats.hpp"
-#include "firmware/version.hpp"
+#include "firmware/sim/campaign.hpp"
+#include "firmware/loaders/cli.hpp"
+#include "firmware/loaders/urdf_loader.hpp"
+#include "control/locomotion/controller.hpp"
+#include "control/locomotion/standing_configuration.hpp"
+#include "firmware/runtime/fault_json.hpp"
+#include "firmware/runtime/json_writer.hpp"
+#include "firmware/runtime/log_sink.hpp"
+#include "firmware/runtime/mpc_runtime.hpp"
+#include "firmware/runtime/startup.hpp"
+#include "firmware/loaders/params.hpp"
+#include "firmware/runtime/rt_loop.hpp"
+#include "firmware/runtime/rt_setup.hpp"
+#include "firmware/loaders/scenario.hpp"
+#include "firmware/loaders/scenario_world.hpp"
+#include "firmware/runtime/timing_stats.hpp"
+#include "firmware/loaders/version.hpp"
+#include "hal/posix/monotonic_clock.hpp"
 #include "sim_hal/sim_hal.hpp"
 #include "sim_hal/world/world.hpp"
 
@@ -127,7 +130,7 @@ class RealtimeSimClock final : public hal::Clock {
 
  private:
   sim::World& world_;
-  MonotonicClock mono_;
+  hal::MonotonicClock mono_;
   std::int64_t t0_;
 };
 
@@ -140,7 +143,7 @@ void Stats(JsonWriter& j, const char* key, const TimingStats& s) {
       .EndObject();
 }
 
-void WriteFootsteps(const std::string& path, const Controller& c) {
+void WriteFootsteps(const std::string& path, const locomotion::Controller& c) {
   std::ofstream o(path);
   o << "kind,index,foot,x,y,z,yaw,t_touchdown,t_liftoff\n";
   auto dump = [&o](const char* kind, const core::ContactPlan& p) {
@@ -177,8 +180,7 @@ int Main(int argc, char** argv) {
     CampaignSpec spec = LoadCampaign(cli.str("--campaign"));
     if (cli.given("--config")) {  // every run gets it; checked here so a bad file fails before 100 runs do
       spec.config = fs::absolute(cli.str("--config")).string();
-      ControllerParams check = DefaultParams(config::LoadUrdf(cli.str("--model")));
-      ApplyParamsFile(spec.config, &check);
+      (void)LoadRobotSetup(cli.str("--model"), spec.config);
     }
     const std::string out = cli.given("--out") ? cli.str("--out") : "out/" + spec.name;
     std::error_code ec;
@@ -195,14 +197,28 @@ int Main(int argc, char** argv) {
 
   TuneMalloc();
   const Scenario scenario = LoadScenario(cli.str("--scenario"));
-  const core::RobotDescription desc = config::LoadUrdf(cli.str("--model"));
-  ControllerParams params = DefaultParams(desc);
-  if (cli.given("--config")) ApplyParamsFile(cli.str("--config"), &params);
+  const RobotSetup setup = LoadRobotSetup(cli.str("--model"), cli.str("--config"));
+  const core::RobotDescription& desc = setup.desc;
+  const ControllerParams& params = setup.params;
   const double duration = cli.num("--duration") > 0.0 ? cli.num("--duration") : scenario.duration_s;
   const std::string out = cli.given("--out") ? cli.str("--out") : "out/" + scenario.name;
   std::error_code ec;
   fs::create_directories(out, ec);
   if (ec) throw core::ConfigError("--out: cannot create '" + out + "': " + ec.message());
+
+  // Controller, MPC, loop. Lockstep: the MPC is solved synchronously at its snapshot instants (MpcRuntime). Real
+  // time: the MPC worker thread, the log worker thread, and the loop on a SCHED_FIFO thread when granted.
+  const bool realtime = cli.on("--realtime");
+  StackOptions so;
+  so.threaded_mpc = realtime;
+  so.lockstep = !realtime;
+  so.duration_s = duration;
+  so.initial_damping_s = 0.002;  // the simulated robot starts standing: pass through DAMPING (INIT -> DAMPING -> STAND)
+  so.walk_after_stand = scenario.walk.enabled || !scenario.pushes.empty() || !scenario.obstacles.empty();
+  ControllerStack stack(setup, &scenario, so);
+  locomotion::MpcClient& mpc_client = stack.mpc_client();
+  mpc::MpcWorker& worker = stack.mpc_runtime().worker();
+  locomotion::Controller& controller = stack.controller();
 
   // World.
   sim::WorldConfig wc;
@@ -211,29 +227,13 @@ int Main(int argc, char** argv) {
   wc.imu.enabled = cli.on("--imu-noise");
   AddScenarioEvents(scenario, &wc);
   sim::World world(desc, wc);
-  const core::ConfigVector q0 = NominalStandingConfiguration(desc, params.posture);
+  const core::ConfigVector q0 = locomotion::NominalStandingConfiguration(controller.model(), params.posture);
   const core::VelocityVector v0 = core::VelocityVector::Zero();
   if (world.SetState(q0, v0) != core::Status::kOk)
     throw core::ConfigError("simulation: cannot place the robot: " + std::string(world.last_error()));
   sim::SimHal sim_hal(world);
   (void)sim_hal.joints().Enable();
 
-  // Controller, MPC, loop. Lockstep: the MPC is solved synchronously at its snapshot instants (MpcRuntime). Real
-  // time: the MPC worker thread, the log worker thread, and the loop on a SCHED_FIFO thread when granted.
-  const bool realtime = cli.on("--realtime");
-  MpcRuntime mpc_runtime;
-  mpc_runtime.Init(params.mpc, params.mpc_latency_s, realtime);
-  MpcClient& mpc_client = mpc_runtime.client();
-  mpc::MpcWorker& worker = mpc_runtime.worker();
-  Controller controller;
-  controller.Init(desc, params, &mpc_client);
-  LoopConfig lc;
-  lc.rate_hz = params.rate_hz;
-  lc.duration_s = duration;
-  lc.stand_ramp_s = params.stand_ramp_s;
-  lc.damping_s = 0.002;  // the simulated robot starts standing: pass through DAMPING (INIT -> DAMPING -> STAND)
-  lc.walk_after_stand = scenario.walk.enabled || !scenario.pushes.empty() || !scenario.obstacles.empty();
-  lc.lockstep = !realtime;
   LogSink log;
   log.Open(out);
   const auto expected_solves = static_cast<std::size_t>(duration / params.mpc.dt) + 16;
@@ -241,11 +241,7 @@ int Main(int argc, char** argv) {
   RealtimeSimClock rt_clock(world);
   const hal::Hal hal = realtime ? hal::Hal{sim_hal.joints(), sim_hal.imu(), sim_hal.obstacles(), rt_clock}
                                 : sim_hal.hal();
-  RtLoop loop(hal, controller, desc, lc, &log, &observer);
-  if (scenario.walk.enabled) {
-    // The footsteps start from the stance measured when the loop starts (Controller::Start).
-    controller.ScheduleWalk(NominalWalk(scenario, params.mpc.dt));
-  }
+  RtLoop loop(hal, controller, desc, stack.loop_config(), &log, &observer);
   if (!cli.on("--quiet"))
     std::printf("strider-sim: scenario '%s' (%.1f s, %s), output in %s\n", scenario.name.c_str(), duration,
                 realtime ? "real time" : "lockstep", out.c_str());

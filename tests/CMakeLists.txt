@@ -6,6 +6,7 @@ target_include_directories(strider_test_support INTERFACE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(strider_test_support INTERFACE STRIDER_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(strider_test_support INTERFACE strider::alloc_counter)
 
+add_subdirectory(arch)  # [arch]: layering of includes and of strider-fw's link line
 add_subdirectory(control)
 if(NOT STRIDER_CONTROL_ONLY)
   add_subdirectory(firmware)

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-// RobotModel: validation at init, then fixed-size tree recursions (Featherstone, "Rigid Body Dynamics
+// RobotModel: validation at init; RobotData: fixed-size tree recursions (Featherstone, "Rigid Body Dynamics
 // Algorithms" (RBDA), 2008: RNEA §5.3, CRBA §6.2) with every spatial quantity in one world-aligned frame.
 #include "control/model/robot_model.hpp"
 
@@ -59,7 +59,6 @@ core::Status RobotModel::Fail(const std::string& what) {
 
 core::Status RobotModel::Init(const core::RobotDescription& d) {
   initialised_ = false;
-  state_valid_ = false;
   init_error_.clear();
 
   total_mass_ = 0.0;
@@ -125,6 +124,21 @@ core::Status RobotModel::Init(const core::RobotDescription& d) {
     X_BF_[Index(f)] = frame.X_BF;
   }
 
+  initialised_ = true;
+  return core::Status::kOk;
+}
+
+int RobotModel::FrameIndex(std::string_view name) const {
+  for (int f = 0; f < num_frames_; ++f)
+    if (frame_name_[Index(f)] == name) return f;
+  return -1;
+}
+
+// ------------------------------------------------------------------------------------------------------------
+// Forward passes
+// ------------------------------------------------------------------------------------------------------------
+
+RobotData::RobotData(const RobotModel& model) noexcept : m_(&model) {
   // Deterministic workspace contents before the first Update.
   for (int i = 0; i < kNb; ++i) {
     const std::size_t k = Index(i);
@@ -140,21 +154,9 @@ core::Status RobotModel::Init(const core::RobotDescription& d) {
     f_[k] = F_[k];
   }
   for (auto& F : F_base_) F = Force{Vec3::Zero(), Vec3::Zero()};
-  initialised_ = true;
-  return core::Status::kOk;
 }
 
-int RobotModel::FrameIndex(std::string_view name) const {
-  for (int f = 0; f < num_frames_; ++f)
-    if (frame_name_[Index(f)] == name) return f;
-  return -1;
-}
-
-// ------------------------------------------------------------------------------------------------------------
-// Forward passes
-// ------------------------------------------------------------------------------------------------------------
-
-core::Status RobotModel::Update(const core::ConfigVector& q, const core::VelocityVector& v) noexcept {
+core::Status RobotData::Update(const core::ConfigVector& q, const core::VelocityVector& v) noexcept {
   const core::Status s = Update(q);
   if (s != core::Status::kOk) return s;
   if (!v.allFinite()) {
@@ -165,8 +167,8 @@ core::Status RobotModel::Update(const core::ConfigVector& q, const core::Velocit
   return core::Status::kOk;
 }
 
-core::Status RobotModel::Update(const core::ConfigVector& q) noexcept {
-  if (!initialised_) return core::Status::kNotInitialised;
+core::Status RobotData::Update(const core::ConfigVector& q) noexcept {
+  if (!m_->initialised_) return core::Status::kNotInitialised;
   const double quat_norm = q.segment<4>(3).norm();
   if (!q.allFinite() || !(quat_norm >= 0.5 && quat_norm <= 2.0)) {
     state_valid_ = false;
@@ -188,7 +190,7 @@ core::Status RobotModel::Update(const core::ConfigVector& q) noexcept {
   return core::Status::kOk;
 }
 
-void RobotModel::ForwardPositions(const core::ConfigVector& q) noexcept {
+void RobotData::ForwardPositions(const core::ConfigVector& q) noexcept {
   // Base: q = [p_WB, quat (x y z w)].
   const core::Quat quat = core::Quat(q(6), q(3), q(4), q(5)).normalized();
   X_WB_[0].R = quat.toRotationMatrix();
@@ -198,13 +200,13 @@ void RobotModel::ForwardPositions(const core::ConfigVector& q) noexcept {
   // X_WB_i = X_WB_parent * X_PJ_i * Rot(axis_i, q_i) (RBDA §4.1, positions only).
   for (int i = 1; i < kNb; ++i) {
     const std::size_t k = Index(i);
-    const core::Transform& X_WP = X_WB_[Index(parent_[k])];
+    const core::Transform& X_WP = X_WB_[Index(m_->parent_[k])];
     const double angle = q(6 + i);  // config index 7 + joint (i - 1)
-    const Mat3 R_WJ = X_WP.R * R_PJ_[k];
-    X_WB_[k].R = R_WJ * AxisRotation(axis_[k], std::sin(angle), std::cos(angle));
-    X_WB_[k].p = X_WP.p + X_WP.R * p_PJ_[k];
+    const Mat3 R_WJ = X_WP.R * m_->R_PJ_[k];
+    X_WB_[k].R = R_WJ * AxisRotation(m_->axis_[k], std::sin(angle), std::cos(angle));
+    X_WB_[k].p = X_WP.p + X_WP.R * m_->p_PJ_[k];
     // Unit twist of a revolute joint about axis w through r: angular w, velocity at A's origin r x w.
-    const Vec3 w = R_WJ * axis_[k];  // Rot(axis, q) leaves the axis unchanged
+    const Vec3 w = R_WJ * m_->axis_[k];  // Rot(axis, q) leaves the axis unchanged
     const Vec3 r = X_WB_[k].p - p_WA;
     S_[k] = Motion{r.cross(w), w};
   }
@@ -214,18 +216,18 @@ void RobotModel::ForwardPositions(const core::ConfigVector& q) noexcept {
   for (int i = 0; i < kNb; ++i) {
     const std::size_t k = Index(i);
     const Mat3& R = X_WB_[k].R;
-    const Vec3 c = (X_WB_[k].p - p_WA) + R * com_B_[k];
+    const Vec3 c = (X_WB_[k].p - p_WA) + R * m_->com_B_[k];
     Inertia& I = I_[k];
-    I.m = mass_[k];
-    I.h = mass_[k] * c;
-    I.I_o = R * I_C_B_[k] * R.transpose() + ParallelAxis(mass_[k], c);
+    I.m = m_->mass_[k];
+    I.h = m_->mass_[k] * c;
+    I.I_o = R * m_->I_C_B_[k] * R.transpose() + ParallelAxis(m_->mass_[k], c);
     first_moment += I.h;
   }
-  p_AC_ = first_moment / total_mass_;
+  p_AC_ = first_moment / m_->total_mass_;
   p_WC_ = p_WA + p_AC_;
 }
 
-void RobotModel::ForwardVelocities(const core::VelocityVector& v) noexcept {
+void RobotData::ForwardVelocities(const core::VelocityVector& v) noexcept {
   v_ = v;
   const Mat3& R0 = X_WB_[0].R;
   // Base twist in A from the body coordinates [v_B, w_B]. Its drift acceleration is zero: with S_base = X_AB
@@ -234,7 +236,7 @@ void RobotModel::ForwardVelocities(const core::VelocityVector& v) noexcept {
   A_drift_[0] = Motion{Vec3::Zero(), Vec3::Zero()};
   for (int i = 1; i < kNb; ++i) {
     const std::size_t k = Index(i);
-    const std::size_t p = Index(parent_[k]);
+    const std::size_t p = Index(m_->parent_[k]);
     const Motion vJ = Scale(S_[k], v(5 + i));
     V_[k] = Add(V_[p], vJ);
     A_drift_[k] = Add(A_drift_[p], CrossMotion(V_[k], vJ));  // RBDA eq. 5.7 with qdd = 0
@@ -247,7 +249,7 @@ void RobotModel::ForwardVelocities(const core::VelocityVector& v) noexcept {
     f_drift_[k] = Add(Apply(I_[k], A_drift_[k]), CrossForce(V_[k], hv));
     momentum = Add(momentum, hv);
   }
-  v_WC_ = momentum.lin / total_mass_;
+  v_WC_ = momentum.lin / m_->total_mass_;
   h_G_.head<3>() = momentum.lin;
   h_G_.tail<3>() = momentum.ang - p_AC_.cross(momentum.lin);  // L_C = L_A - p_AC x P
 }
@@ -256,14 +258,14 @@ void RobotModel::ForwardVelocities(const core::VelocityVector& v) noexcept {
 // Kinematics queries
 // ------------------------------------------------------------------------------------------------------------
 
-core::Transform RobotModel::FramePose(int frame) const noexcept {
+core::Transform RobotData::FramePose(int frame) const noexcept {
   const std::size_t f = Index(frame);
-  return X_WB_[Index(frame_body_[f])] * X_BF_[f];
+  return X_WB_[Index(m_->frame_body_[f])] * m_->X_BF_[f];
 }
 
-void RobotModel::ComputeFrameJacobian(int frame, const Vec3& p_FP, Matrix6xNv* J) const noexcept {
+void RobotData::ComputeFrameJacobian(int frame, const Vec3& p_FP, Matrix6xNv* J) const noexcept {
   const std::size_t f = Index(frame);
-  const int body = frame_body_[f];
+  const int body = m_->frame_body_[f];
   const Vec3 r = FramePose(frame) * p_FP - X_WB_[0].p;  // point P relative to A's origin
   const Mat3& R0 = X_WB_[0].R;
   J->setZero();
@@ -274,25 +276,25 @@ void RobotModel::ComputeFrameJacobian(int frame, const Vec3& p_FP, Matrix6xNv* J
     J->block<3, 1>(3, 3 + c) = R0.col(c);
   }
   // Joint columns along the chain of ancestors: velocity of P is S.lin + S.ang x r.
-  for (int k = body; k > 0; k = parent_[Index(k)]) {
+  for (int k = body; k > 0; k = m_->parent_[Index(k)]) {
     const Motion& S = S_[Index(k)];
     J->block<3, 1>(0, 5 + k) = S.lin + S.ang.cross(r);
     J->block<3, 1>(3, 5 + k) = S.ang;
   }
 }
 
-Vec6 RobotModel::FrameVelocity(int frame, const Vec3& p_FP) const noexcept {
+Vec6 RobotData::FrameVelocity(int frame, const Vec3& p_FP) const noexcept {
   const Vec3 r = FramePose(frame) * p_FP - X_WB_[0].p;
-  const Motion& V = V_[Index(frame_body_[Index(frame)])];
+  const Motion& V = V_[Index(m_->frame_body_[Index(frame)])];
   Vec6 out;
   out.head<3>() = V.lin + V.ang.cross(r);
   out.tail<3>() = V.ang;
   return out;
 }
 
-Vec6 RobotModel::FrameBias(int frame, const Vec3& p_FP) const noexcept {
+Vec6 RobotData::FrameBias(int frame, const Vec3& p_FP) const noexcept {
   const Vec3 r = FramePose(frame) * p_FP - X_WB_[0].p;
-  const std::size_t b = Index(frame_body_[Index(frame)]);
+  const std::size_t b = Index(m_->frame_body_[Index(frame)]);
   const Motion& V = V_[b];
   const Motion& A = A_drift_[b];
   // Classical acceleration of a body-fixed point from the spatial acceleration (RBDA §2.11):
@@ -308,11 +310,11 @@ Vec6 RobotModel::FrameBias(int frame, const Vec3& p_FP) const noexcept {
 // Dynamics
 // ------------------------------------------------------------------------------------------------------------
 
-void RobotModel::EnsureComposite() noexcept {
+void RobotData::EnsureComposite() noexcept {
   if (composite_valid_) return;
   // Composite inertias, leaves to root (RBDA Table 6.2). Bodies are ordered parent-before-child.
   for (int i = 0; i < kNb; ++i) Ic_[Index(i)] = I_[Index(i)];
-  for (int i = kNb - 1; i > 0; --i) Ic_[Index(parent_[Index(i)])].Add(Ic_[Index(i)]);
+  for (int i = kNb - 1; i > 0; --i) Ic_[Index(m_->parent_[Index(i)])].Add(Ic_[Index(i)]);
   for (int i = 1; i < kNb; ++i) F_[Index(i)] = Apply(Ic_[Index(i)], S_[Index(i)]);
   const Mat3& R0 = X_WB_[0].R;
   for (int c = 0; c < 3; ++c) {
@@ -322,7 +324,7 @@ void RobotModel::EnsureComposite() noexcept {
   composite_valid_ = true;
 }
 
-void RobotModel::ComputeMassMatrix(MatrixNv* M) noexcept {
+void RobotData::ComputeMassMatrix(MatrixNv* M) noexcept {
   EnsureComposite();
   const Mat3 R0t = X_WB_[0].R.transpose();
   M->setZero();
@@ -342,7 +344,7 @@ void RobotModel::ComputeMassMatrix(MatrixNv* M) noexcept {
     M->block<3, 1>(0, col) = R0t * F.lin;
     M->block<3, 1>(3, col) = R0t * F.ang;
     M->block<1, 6>(col, 0) = M->block<6, 1>(0, col).transpose();
-    for (int k = i; k > 0; k = parent_[Index(k)]) {
+    for (int k = i; k > 0; k = m_->parent_[Index(k)]) {
       const double Hki = Dot(S_[Index(k)], F);
       (*M)(5 + k, col) = Hki;
       (*M)(col, 5 + k) = Hki;
@@ -350,12 +352,12 @@ void RobotModel::ComputeMassMatrix(MatrixNv* M) noexcept {
   }
 }
 
-void RobotModel::BackwardPass(core::VelocityVector* tau) noexcept {
+void RobotData::BackwardPass(core::VelocityVector* tau) noexcept {
   // Leaves to root: joint torque = S . f, then the force is passed to the parent (RBDA Table 5.1).
   for (int i = kNb - 1; i > 0; --i) {
     const std::size_t k = Index(i);
     (*tau)(5 + i) = Dot(S_[k], f_[k]);
-    const std::size_t p = Index(parent_[k]);
+    const std::size_t p = Index(m_->parent_[k]);
     f_[p] = Add(f_[p], f_[k]);
   }
   const Mat3 R0t = X_WB_[0].R.transpose();
@@ -363,27 +365,27 @@ void RobotModel::BackwardPass(core::VelocityVector* tau) noexcept {
   tau->segment<3>(3) = R0t * f_[0].ang;
 }
 
-void RobotModel::ComputeNonlinearEffects(core::VelocityVector* h) noexcept {
+void RobotData::ComputeNonlinearEffects(core::VelocityVector* h) noexcept {
   // Gravity enters as a fictitious upward acceleration of the base (RBDA §5.3): f_i = f_drift_i + I_i a_up.
   const Motion a_up{Vec3(0.0, 0.0, kGravity), Vec3::Zero()};
   for (int i = 0; i < kNb; ++i) f_[Index(i)] = Add(f_drift_[Index(i)], Apply(I_[Index(i)], a_up));
   BackwardPass(h);
 }
 
-void RobotModel::ComputeGravity(core::VelocityVector* g) noexcept {
+void RobotData::ComputeGravity(core::VelocityVector* g) noexcept {
   const Motion a_up{Vec3(0.0, 0.0, kGravity), Vec3::Zero()};
   for (int i = 0; i < kNb; ++i) f_[Index(i)] = Apply(I_[Index(i)], a_up);
   BackwardPass(g);
 }
 
-void RobotModel::ComputeInverseDynamics(const core::VelocityVector& a, core::VelocityVector* tau) noexcept {
+void RobotData::ComputeInverseDynamics(const core::VelocityVector& a, core::VelocityVector* tau) noexcept {
   // Acceleration = drift part (stored by Update) + the part linear in a, accumulated root to leaves.
   const Mat3& R0 = X_WB_[0].R;
   A_[0] = Motion{R0 * a.head<3>() + Vec3(0.0, 0.0, kGravity), R0 * a.segment<3>(3)};
   f_[0] = Add(f_drift_[0], Apply(I_[0], A_[0]));
   for (int i = 1; i < kNb; ++i) {
     const std::size_t k = Index(i);
-    A_[k] = Add(A_[Index(parent_[k])], Scale(S_[k], a(5 + i)));
+    A_[k] = Add(A_[Index(m_->parent_[k])], Scale(S_[k], a(5 + i)));
     f_[k] = Add(f_drift_[k], Apply(I_[k], A_[k]));
   }
   BackwardPass(tau);
@@ -393,23 +395,23 @@ void RobotModel::ComputeInverseDynamics(const core::VelocityVector& a, core::Vel
 // CoM and centroidal quantities
 // ------------------------------------------------------------------------------------------------------------
 
-Force RobotModel::DriftForceSum() const noexcept {
+Force RobotData::DriftForceSum() const noexcept {
   Force sum{Vec3::Zero(), Vec3::Zero()};
   for (int i = 0; i < kNb; ++i) sum = Add(sum, f_drift_[Index(i)]);
   return sum;
 }
 
-void RobotModel::ComputeComJacobian(Matrix3xNv* J) noexcept {
+void RobotData::ComputeComJacobian(Matrix3xNv* J) noexcept {
   // Linear momentum = m v_C, and F_i.lin is the linear momentum per unit rate of coordinate i.
   EnsureComposite();
-  const double inv_m = 1.0 / total_mass_;
+  const double inv_m = 1.0 / m_->total_mass_;
   for (int c = 0; c < 6; ++c) J->col(c) = inv_m * F_base_[Index(c)].lin;
   for (int i = 1; i < kNb; ++i) J->col(5 + i) = inv_m * F_[Index(i)].lin;
 }
 
-Vec3 RobotModel::ComputeComBias() noexcept { return DriftForceSum().lin / total_mass_; }
+Vec3 RobotData::ComputeComBias() noexcept { return DriftForceSum().lin / m_->total_mass_; }
 
-void RobotModel::ComputeCentroidalMatrix(Matrix6xNv* A_G) noexcept {
+void RobotData::ComputeCentroidalMatrix(Matrix6xNv* A_G) noexcept {
   // Momentum columns about A's origin moved to the CoM: L_C = L_A - p_AC x P (Orin, Briggs & Goswami 2013).
   EnsureComposite();
   for (int c = 0; c < core::kNv; ++c) {
@@ -419,7 +421,7 @@ void RobotModel::ComputeCentroidalMatrix(Matrix6xNv* A_G) noexcept {
   }
 }
 
-Vec6 RobotModel::ComputeCentroidalBias() noexcept {
+Vec6 RobotData::ComputeCentroidalBias() noexcept {
   // d/dt h_A about the fixed point A is the sum of the body forces; d/dt L_C = d/dt L_A - p_AC x dP/dt because
   // v_C x P = 0.
   const Force sum = DriftForceSum();
@@ -429,13 +431,13 @@ Vec6 RobotModel::ComputeCentroidalBias() noexcept {
   return out;
 }
 
-Mat3 RobotModel::ComputeLockedInertiaWorld() noexcept {
+Mat3 RobotData::ComputeLockedInertiaWorld() noexcept {
   EnsureComposite();
-  const Mat3 I = Ic_[0].I_o - ParallelAxis(total_mass_, p_AC_);
+  const Mat3 I = Ic_[0].I_o - ParallelAxis(m_->total_mass_, p_AC_);
   return 0.5 * (I + I.transpose());  // exactly symmetric
 }
 
-Mat3 RobotModel::ComputeLockedInertiaBase() noexcept {
+Mat3 RobotData::ComputeLockedInertiaBase() noexcept {
   const Mat3& R0 = X_WB_[0].R;
   const Mat3 I = R0.transpose() * ComputeLockedInertiaWorld() * R0;
   return 0.5 * (I + I.transpose());

@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: MIT
-// Fixed-size rigid-body model of DRACO3: kinematics, Jacobians, CRBA, RNEA, CoM and centroidal quantities.
+// Fixed-size rigid-body model of DRACO3 (RobotModel, constant) and its workspace (RobotData): kinematics, Jacobians,
+// CRBA, RNEA, CoM and centroidal quantities.
 #pragma once
 
 #include <array>
@@ -21,17 +22,15 @@ using MatrixNv = Eigen::Matrix<double, core::kNv, core::kNv>;  ///< mass matrix 
 using Matrix6xNv = Eigen::Matrix<double, 6, core::kNv>;        ///< frame Jacobian, centroidal map
 using Matrix3xNv = Eigen::Matrix<double, 3, core::kNv>;        ///< CoM Jacobian
 
-/// Rigid-body model of the full 27-joint tree on a floating base, with its own workspace (Pinocchio's Model and
-/// Data in one object: use one instance per thread).
-///
+/// Rigid-body model of the full 27-joint tree on a floating base: its structure and inertial parameters, constant
+/// after Init (Pinocchio's Model). Every computation runs on a RobotData workspace bound to the model (Pinocchio's
+/// Data): one model serves any number of workspaces, one per user and thread (the controller's estimator and its
+/// whole-body controller each own one).
 /// Coordinates (control/core/frames.hpp): q = [p_WB, quat_WB (x y z w), joint angles], v = [v_B, w_B (base
 /// frame), joint rates]; joints in core::kJointNames order. Body 0 is the base (torso_link), body j + 1 is moved
 /// by joint j. Generalised forces are the duals of v: [force on the base in B, moment about B's origin in B,
 /// joint torques]. Accelerations are dv/dt of these coordinates (for the base: the time derivative of the body
 /// twist coordinates, as in Pinocchio and DART).
-///
-/// Usage per tick: `Update(q, v)` once, then any of the queries below; they all refer to that state.
-/// Velocity-dependent queries see v = 0 after `Update(q)`.
 class RobotModel {
  public:
   RobotModel() = default;
@@ -48,8 +47,6 @@ class RobotModel {
   std::string_view init_error() const { return init_error_; }
   /// True after a successful Init(). @rt safe
   bool initialised() const noexcept { return initialised_; }
-  /// True after a successful Update (queries are meaningful). @rt safe
-  bool state_valid() const noexcept { return state_valid_; }
 
   /// Index of the named frame (every URDF link is a frame: "l_foot_contact", "torso_imu", ...), or -1.
   /// @rt init-only
@@ -60,6 +57,43 @@ class RobotModel {
   int frame_body(int frame) const noexcept { return frame_body_[Index(frame)]; }
   /// Total mass [kg]. @rt safe
   double total_mass() const noexcept { return total_mass_; }
+
+ private:
+  friend class RobotData;
+  static constexpr int kNb = core::kNumBodies;
+  static std::size_t Index(int i) noexcept { return static_cast<std::size_t>(i); }
+  core::Status Fail(const std::string& what);
+
+  // Model (constant after Init). Joint of body i (i >= 1) is i - 1; its velocity index is 5 + i.
+  bool initialised_ = false;
+  std::string init_error_;
+  std::array<int, kNb> parent_{};   // parent body of each body (parent_[0] = -1)
+  std::array<Mat3, kNb> R_PJ_{};    // joint frame rotation in the parent body
+  std::array<Vec3, kNb> p_PJ_{};    // joint frame origin in the parent body
+  std::array<Vec3, kNb> axis_{};    // joint axis in the body (= joint) frame
+  std::array<double, kNb> mass_{};  // [kg]
+  std::array<Vec3, kNb> com_B_{};   // CoM in the body frame
+  std::array<Mat3, kNb> I_C_B_{};   // rotational inertia about the CoM, body axes
+  double total_mass_ = 0.0;
+  int num_frames_ = 0;
+  std::array<core::Name, core::kMaxFrames> frame_name_{};
+  std::array<int, core::kMaxFrames> frame_body_{};
+  std::array<core::Transform, core::kMaxFrames> X_BF_{};
+};
+
+/// Workspace of one user of a RobotModel (Pinocchio's Data): the state of the last Update and every quantity computed
+/// from it. Usage per tick: `Update(q, v)` once, then any of the queries below; they all refer to that state.
+/// Velocity-dependent queries see v = 0 after `Update(q)`. Copying a workspace copies its state and its model binding.
+class RobotData {
+ public:
+  /// A workspace for `model`, which must outlive it (it may be initialised later, before the first Update).
+  /// @rt init-only
+  explicit RobotData(const RobotModel& model) noexcept;
+
+  /// The model this workspace computes with. @rt safe
+  const RobotModel& model() const noexcept { return *m_; }
+  /// True after a successful Update (queries are meaningful). @rt safe
+  bool state_valid() const noexcept { return state_valid_; }
 
   // ----------------------------------------------------------------------------------------------------------
   // State update
@@ -151,29 +185,13 @@ class RobotModel {
   static constexpr int kNb = core::kNumBodies;
 
   static std::size_t Index(int i) noexcept { return static_cast<std::size_t>(i); }
-  core::Status Fail(const std::string& what);
   void ForwardPositions(const core::ConfigVector& q) noexcept;
   void ForwardVelocities(const core::VelocityVector& v) noexcept;
   void EnsureComposite() noexcept;
   Force DriftForceSum() const noexcept;
   void BackwardPass(core::VelocityVector* tau) noexcept;
 
-  // Model (constant after Init). Joint of body i (i >= 1) is i - 1; its velocity index is 5 + i.
-  bool initialised_ = false;
-  std::string init_error_;
-  std::array<int, kNb> parent_{};   // parent body of each body (parent_[0] = -1)
-  std::array<Mat3, kNb> R_PJ_{};    // joint frame rotation in the parent body
-  std::array<Vec3, kNb> p_PJ_{};    // joint frame origin in the parent body
-  std::array<Vec3, kNb> axis_{};    // joint axis in the body (= joint) frame
-  std::array<double, kNb> mass_{};  // [kg]
-  std::array<Vec3, kNb> com_B_{};   // CoM in the body frame
-  std::array<Mat3, kNb> I_C_B_{};   // rotational inertia about the CoM, body axes
-  double total_mass_ = 0.0;
-  int num_frames_ = 0;
-  std::array<core::Name, core::kMaxFrames> frame_name_{};
-  std::array<int, core::kMaxFrames> frame_body_{};
-  std::array<core::Transform, core::kMaxFrames> X_BF_{};
-
+  const RobotModel* m_;
   // Workspace. Spatial quantities are in frame A: axes of W, origin at the base origin p_WB (frozen at this
   // instant, so it is an inertial frame); this keeps the numbers independent of where the robot stands.
   bool state_valid_ = false;

@@ -15,26 +15,26 @@ core::Status StandingController::Init(const StandingConfig& config) {
   return core::Status::kOk;
 }
 
-core::Status StandingController::ComputeGravityCompensation(model::RobotModel& model,
+core::Status StandingController::ComputeGravityCompensation(model::RobotData& data,
                                                             core::ActuatedVector* tau_ff) noexcept {
-  if (!ok_ || !model.state_valid()) return core::Status::kNotInitialised;
+  if (!ok_ || !data.state_valid()) return core::Status::kNotInitialised;
   core::VelocityVector g;
-  model.ComputeGravity(&g);
+  data.ComputeGravity(&g);
   // Reduced generalised gravity (knees as one coordinate) and the two sole Jacobians in reduced coordinates.
   const core::ReducedVector g_r = model::ReduceForce(g);
   Eigen::Matrix<double, 12, core::kNvReduced> Jc;
   model::Matrix6xNr J_r;
-  model.ComputeFrameJacobian(cfg_.left_sole_frame, &J_);
+  data.ComputeFrameJacobian(cfg_.left_sole_frame, &J_);
   model::ReduceJacobian<6>(J_, &J_r);
   Jc.topRows<6>() = J_r;
-  model.ComputeFrameJacobian(cfg_.right_sole_frame, &J_);
+  data.ComputeFrameJacobian(cfg_.right_sole_frame, &J_);
   model::ReduceJacobian<6>(J_, &J_r);
   Jc.bottomRows<6>() = J_r;
 
   // Base rows: g_b = Jb^T F (6 equations, 12 unknowns). Least-norm correction around F0.
   const Eigen::Matrix<double, 12, 6> Jb = Jc.leftCols<6>();
   Eigen::Matrix<double, 12, 1> F0 = Eigen::Matrix<double, 12, 1>::Zero();
-  const double half_weight = 0.5 * model.total_mass() * model::kGravity;
+  const double half_weight = 0.5 * data.model().total_mass() * model::kGravity;
   F0(2) = half_weight;
   F0(8) = half_weight;
   const Eigen::Matrix<double, 6, 6> A = Jb.transpose() * Jb;
@@ -48,10 +48,10 @@ core::Status StandingController::ComputeGravityCompensation(model::RobotModel& m
   return core::Status::kOk;
 }
 
-core::Status StandingController::Compute(model::RobotModel& model, const core::ActuatedVector& posture,
+core::Status StandingController::Compute(model::RobotData& data, const core::ActuatedVector& posture,
                                          core::JointCommandSet* cmd) noexcept {
   core::ActuatedVector tau;
-  const core::Status s = ComputeGravityCompensation(model, &tau);
+  const core::Status s = ComputeGravityCompensation(data, &tau);
   if (s != core::Status::kOk) return s;
   for (int a = 0; a < core::kNumActuated; ++a) {
     auto& j = cmd->joint[static_cast<std::size_t>(a)];

@@ -27,15 +27,15 @@ class StandingController {
   /// @rt init-only
   core::Status Init(const StandingConfig& config);
 
-  /// Gravity-compensating feed-forward for the current configuration (the model must be Update()d with it), with the
+  /// Gravity-compensating feed-forward for the current configuration (`data` must be Update()d with it), with the
   /// foot wrenches the least-norm split that balances the base: min |F - F0|^2 s.t. J_b^T F = g_b, F0 = half the
   /// weight on each foot. Then tau = g_a - J_a^T F on the 25 actuated (reduced) coordinates.
-  /// @param model updated robot model
+  /// @param data the robot model's workspace, Update()d with the current configuration
   /// @param tau_ff out: feed-forward torques, actuated order [N m]
-  core::Status ComputeGravityCompensation(model::RobotModel& model, core::ActuatedVector* tau_ff) noexcept;
+  core::Status ComputeGravityCompensation(model::RobotData& data, core::ActuatedVector* tau_ff) noexcept;
 
   /// Full command: tau_ff from gravity compensation, q_des = posture, qd_des = 0, configured gains.
-  core::Status Compute(model::RobotModel& model, const core::ActuatedVector& posture,
+  core::Status Compute(model::RobotData& data, const core::ActuatedVector& posture,
                        core::JointCommandSet* cmd) noexcept;
 
   /// Foot wrenches of the last gravity compensation, world-aligned at the sole frames: [force; moment] per foot.

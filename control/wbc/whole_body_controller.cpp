@@ -78,10 +78,10 @@ void WholeBodyController::AddAccelerationTask(const Eigen::Matrix<double, Rows, 
   prob_.g.template head<n>().noalias() -= WA.transpose() * b;
 }
 
-core::Status WholeBodyController::Step(model::RobotModel& model, const WbcReference& ref,
+core::Status WholeBodyController::Step(model::RobotData& data, const WbcReference& ref,
                                        const core::ActuatedVector& q, const core::ActuatedVector& qd,
                                        WbcOutput* out) noexcept {
-  if (!ok_ || !model.state_valid()) return core::Status::kNotInitialised;
+  if (!ok_ || !data.state_valid()) return core::Status::kNotInitialised;
   if (!Finite(ref) || !q.allFinite() || !qd.allFinite()) return core::Status::kInvalidInput;
   if (!integrator_ok_) ResetIntegrator(q, qd);
   constexpr int nq = core::kNvReduced;
@@ -106,10 +106,10 @@ core::Status WholeBodyController::Step(model::RobotModel& model, const WbcRefere
   }
 
   // ---- Model terms in reduced coordinates.
-  model.ComputeMassMatrix(&M_);
+  data.ComputeMassMatrix(&M_);
   model::ReduceMassMatrix(M_, &M_r_);
   core::VelocityVector h;
-  model.ComputeNonlinearEffects(&h);
+  data.ComputeNonlinearEffects(&h);
   const core::ReducedVector h_r = model::ReduceForce(h);
   const std::array<int, core::kNumFeet> sole{cfg_.left_sole_frame, cfg_.right_sole_frame};
   std::array<Eigen::Matrix<double, 6, 1>, core::kNumFeet> sole_bias;
@@ -117,28 +117,28 @@ core::Status WholeBodyController::Step(model::RobotModel& model, const WbcRefere
   std::array<core::Transform, core::kNumFeet> X_WS;
   for (int f = 0; f < core::kNumFeet; ++f) {
     const auto i = static_cast<std::size_t>(f);
-    model.ComputeFrameJacobian(sole[i], &J_);
+    data.ComputeFrameJacobian(sole[i], &J_);
     model::ReduceJacobian<6>(J_, &J_sole_[i]);
-    sole_bias[i] = model.FrameBias(sole[i], Vec3::Zero());
-    sole_vel[i] = model.FrameVelocity(sole[i], Vec3::Zero());
-    X_WS[i] = model.FramePose(sole[i]);
+    sole_bias[i] = data.FrameBias(sole[i], Vec3::Zero());
+    sole_vel[i] = data.FrameVelocity(sole[i], Vec3::Zero());
+    X_WS[i] = data.FramePose(sole[i]);
     for (int c = 0; c < kCorners; ++c) {
       const Vec3 r = X_WS[i].R * cfg_.corners[static_cast<std::size_t>(c)];
       J_corner_[i][static_cast<std::size_t>(c)] = J_sole_[i].topRows<3>() - Skew(r) * J_sole_[i].bottomRows<3>();
     }
   }
-  model.ComputeFrameJacobian(cfg_.torso_frame, &J_);
+  data.ComputeFrameJacobian(cfg_.torso_frame, &J_);
   model::ReduceJacobian<6>(J_, &J_torso_);
-  const Eigen::Matrix<double, 6, 1> torso_bias = model.FrameBias(cfg_.torso_frame, Vec3::Zero());
-  const Eigen::Matrix<double, 6, 1> torso_vel = model.FrameVelocity(cfg_.torso_frame, Vec3::Zero());
-  const core::Transform X_WT = model.FramePose(cfg_.torso_frame);
-  model.ComputeComJacobian(&Jc_);
+  const Eigen::Matrix<double, 6, 1> torso_bias = data.FrameBias(cfg_.torso_frame, Vec3::Zero());
+  const Eigen::Matrix<double, 6, 1> torso_vel = data.FrameVelocity(cfg_.torso_frame, Vec3::Zero());
+  const core::Transform X_WT = data.FramePose(cfg_.torso_frame);
+  data.ComputeComJacobian(&Jc_);
   model::ReduceJacobian<3>(Jc_, &J_com_);
-  const Vec3 com_bias = model.ComputeComBias();
+  const Vec3 com_bias = data.ComputeComBias();
   model::Matrix6xNv AG;
-  model.ComputeCentroidalMatrix(&AG);
+  data.ComputeCentroidalMatrix(&AG);
   model::ReduceJacobian<6>(AG, &A_G_);
-  const Eigen::Matrix<double, 6, 1> AG_bias = model.ComputeCentroidalBias();
+  const Eigen::Matrix<double, 6, 1> AG_bias = data.ComputeCentroidalBias();
 
   // ---- Equalities.
   prob_.A_eq.block(0, 0, 6, nq) = M_r_.topRows<6>();
@@ -192,8 +192,8 @@ core::Status WholeBodyController::Step(model::RobotModel& model, const WbcRefere
   }
 
   // ---- Objective.
-  const Vec3& p_com = model.com_position();
-  const Vec3& v_com = model.com_velocity();
+  const Vec3& p_com = data.com_position();
+  const Vec3& v_com = data.com_velocity();
   {
     const Vec3 a_des = ref.com_acc + cfg_.com.kp.cwiseProduct(ref.com_pos - p_com) +
                        cfg_.com.kd.cwiseProduct(ref.com_vel - v_com);
@@ -222,7 +222,7 @@ core::Status WholeBodyController::Step(model::RobotModel& model, const WbcRefere
   {
     // Centroidal angular momentum damping: A_G,ang qdd + bias = -K h_ang.
     const Eigen::Matrix<double, 3, nq> Aw = A_G_.bottomRows<3>();
-    const Vec3 b = -cfg_.angular_momentum_kd * model.centroidal_momentum().tail<3>() - AG_bias.tail<3>();
+    const Vec3 b = -cfg_.angular_momentum_kd * data.centroidal_momentum().tail<3>() - AG_bias.tail<3>();
     AddAccelerationTask<3>(Aw, b, Vec3::Constant(cfg_.w_angular_momentum));
   }
   // Posture on every joint: qdd_j = kp (q_ref - q) - kd qd (legs lightly, arms and neck firmly).

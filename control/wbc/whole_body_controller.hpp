@@ -116,9 +116,10 @@ class WholeBodyController {
   /// Resets the joint-command integrator to the measured joints (call on mode entry). @rt safe
   void ResetIntegrator(const core::ActuatedVector& q, const core::ActuatedVector& qd) noexcept;
 
-  /// One tick. `model` must be Update()d with the estimated (q, v). q/qd: measured actuated joints.
+  /// One tick. `data` (the model's workspace) must be Update()d with the estimated (q, v). q/qd: measured actuated
+  /// joints.
   /// On a QP failure the output keeps the previous accelerations' integrator and returns the QP status.
-  core::Status Step(model::RobotModel& model, const WbcReference& ref, const core::ActuatedVector& q,
+  core::Status Step(model::RobotData& data, const WbcReference& ref, const core::ActuatedVector& q,
                     const core::ActuatedVector& qd, WbcOutput* out) noexcept;
 
   const WbcConfig& config() const noexcept { return cfg_; }

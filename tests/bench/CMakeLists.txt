@@ -6,7 +6,7 @@ target_link_libraries(strider-bench PRIVATE strider::warnings strider::test_supp
 
 # control/model: BM_MassMatrix, BM_MassMatrixDart (DART reference, when built), BM_Rnea, BM_FrameJacobians.
 target_sources(strider-bench PRIVATE model_bench.cpp)
-target_link_libraries(strider-bench PRIVATE strider::model strider::config)
+target_link_libraries(strider-bench PRIVATE strider::model strider::loaders)
 if(TARGET strider::model_dart_reference)
   target_link_libraries(strider-bench PRIVATE strider::model_dart_reference)
   set_source_files_properties(model_bench.cpp PROPERTIES COMPILE_DEFINITIONS STRIDER_MODEL_BENCH_DART=1)
@@ -15,7 +15,7 @@ endif()
 # sim_hal/world: BM_SimStep (+ QuickStep and obstacle variants).
 if(STRIDER_WITH_ODE)
   target_sources(strider-bench PRIVATE sim_bench.cpp)
-  target_link_libraries(strider-bench PRIVATE strider::sim_world strider::config)
+  target_link_libraries(strider-bench PRIVATE strider::sim_world strider::loaders)
 endif()
 
 # control/mpc: BM_MpcSolveWarm (closed-loop receding-horizon replay), BM_MpcSolveCold.
@@ -27,7 +27,7 @@ endif()
 # Whole-body controller tick (model + dynamics + QP).
 if(TARGET strider::runtime)
   target_sources(strider-bench PRIVATE wbc_bench.cpp)
-  target_link_libraries(strider-bench PRIVATE strider::wbc strider::config strider::runtime)
+  target_link_libraries(strider-bench PRIVATE strider::wbc strider::loaders strider::runtime)
 endif()
 
 # control/footstep: BM_FootstepPlan, BM_FootstepPlanWarm (10/1, 16/8), BM_FootstepPlanCeres (Ceres reference).

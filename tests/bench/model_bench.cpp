@@ -24,8 +24,8 @@ const std::array<State, 2>& BenchStates() {
   return s;
 }
 
-RobotModel& BenchModel() {
-  static RobotModel m = [] {
+const RobotModel& BenchModel() {
+  static const RobotModel m = [] {
     RobotModel model;
     if (model.Init(Draco3()) != core::Status::kOk) std::abort();
     return model;
@@ -35,7 +35,7 @@ RobotModel& BenchModel() {
 
 // Ours: forward kinematics at q, then CRBA (what DART does after setPositions()), alternating states.
 void BM_MassMatrix(benchmark::State& state) {
-  RobotModel& m = BenchModel();
+  RobotData m(BenchModel());
   MatrixNv M;
   std::size_t i = 0;
   for (auto _ : state) {
@@ -66,7 +66,7 @@ BENCHMARK(BM_MassMatrixDart);
 
 // Inverse dynamics: kinematics with velocities, then RNEA with accelerations.
 void BM_Rnea(benchmark::State& state) {
-  RobotModel& m = BenchModel();
+  RobotData m(BenchModel());
   core::VelocityVector tau;
   std::size_t i = 0;
   for (auto _ : state) {
@@ -82,8 +82,8 @@ BENCHMARK(BM_Rnea);
 // What the WBC needs for its contacts: kinematics with velocities, then Jacobian and Jdot v of the 4 sole
 // corners of both feet (8 points).
 void BM_FrameJacobians(benchmark::State& state) {
-  RobotModel& m = BenchModel();
-  const int feet[2] = {m.FrameIndex("l_foot_contact"), m.FrameIndex("r_foot_contact")};
+  RobotData m(BenchModel());
+  const int feet[2] = {m.model().FrameIndex("l_foot_contact"), m.model().FrameIndex("r_foot_contact")};
   const auto corners = SoleCorners();
   Matrix6xNv J;
   std::size_t i = 0;

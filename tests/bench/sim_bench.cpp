@@ -3,7 +3,7 @@
 // dWorldStep on this machine), plus the QuickStep and moving-obstacle variants for comparison.
 #include <benchmark/benchmark.h>
 
-#include "firmware/config/urdf_loader.hpp"
+#include "firmware/loaders/urdf_loader.hpp"
 #include "sim_hal/world/kinematics.hpp"
 #include "sim_hal/world/world.hpp"
 #include "tests/sim_hal/stand_helper.hpp"

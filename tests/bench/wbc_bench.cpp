@@ -7,8 +7,8 @@
 
 #include "control/model/knee_coupling.hpp"
 #include "control/wbc/whole_body_controller.hpp"
-#include "firmware/config/urdf_loader.hpp"
-#include "firmware/params.hpp"
+#include "firmware/loaders/urdf_loader.hpp"
+#include "firmware/loaders/params.hpp"
 #include "tests/support/test_paths.hpp"
 
 namespace {
@@ -18,12 +18,13 @@ using namespace strider;
 void RunWbcTick(benchmark::State& state, bool single_stance) {
   const auto desc = config::LoadUrdf(test::ModelPath());
   const auto params = firmware::DefaultParams(desc);
-  model::RobotModel m;
-  (void)m.Init(desc);
+  model::RobotModel model;
+  (void)model.Init(desc);
+  model::RobotData m(model);
   wbc::WbcConfig cfg = params.wbc;
-  cfg.left_sole_frame = m.FrameIndex("l_foot_contact");
-  cfg.right_sole_frame = m.FrameIndex("r_foot_contact");
-  cfg.torso_frame = m.FrameIndex("torso_link");
+  cfg.left_sole_frame = model.FrameIndex("l_foot_contact");
+  cfg.right_sole_frame = model.FrameIndex("r_foot_contact");
+  cfg.torso_frame = model.FrameIndex("torso_link");
   wbc::WholeBodyController wbc;
   (void)wbc.Init(cfg);
   model::ReducedConfigVector qr = model::ReducedConfigVector::Zero();
@@ -46,7 +47,7 @@ void RunWbcTick(benchmark::State& state, bool single_stance) {
   for (int f = 0; f < 2; ++f) {
     const auto i = static_cast<std::size_t>(f);
     ref.foot_pos[i] = m.FramePose(f == 0 ? cfg.left_sole_frame : cfg.right_sole_frame).p + core::Vec3(0, 0, 0.03);
-    ref.force[i] = core::Vec3(0, 0, (single_stance && f == 1 ? 0.0 : 1.0) * m.total_mass() * 9.81 /
+    ref.force[i] = core::Vec3(0, 0, (single_stance && f == 1 ? 0.0 : 1.0) * model.total_mass() * 9.81 /
                                         (single_stance ? 1.0 : 2.0));
   }
   const core::ActuatedVector qa = qr.tail<core::kNumActuated>(), qd = vr.tail<core::kNumActuated>();

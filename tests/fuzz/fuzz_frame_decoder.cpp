@@ -10,10 +10,10 @@
 #include <cstdlib>
 #include <memory>
 
-#include "firmware/can_topology_file.hpp"
-#include "firmware/config/urdf_loader.hpp"
+#include "firmware/loaders/can_topology_file.hpp"
+#include "firmware/loaders/urdf_loader.hpp"
 #include "hal/socketcan/codec.hpp"
-#include "hal/socketcan/obstacle_datagram.hpp"
+#include "hal/udp_obstacles/obstacle_datagram.hpp"
 #include "hal/socketcan/socketcan_joint_bus.hpp"
 
 namespace sc = strider::hal::socketcan;
@@ -70,7 +70,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     for (int i = 0; i < 8; ++i) Require(again[i] == data[i]);
   }
   strider::core::ObstacleSet obs;
-  if (sc::DecodeObstacles(data, size, &obs, nullptr)) Require(obs.count >= 0 && obs.count <= strider::core::kMaxObstacles);
+  if (strider::hal::udp::DecodeObstacles(data, size, &obs, nullptr)) Require(obs.count >= 0 && obs.count <= strider::core::kMaxObstacles);
   // 2. The backend's receive path: messages of arbitrary length on arbitrary buses.
   std::size_t i = 0;
   int sent = 0;

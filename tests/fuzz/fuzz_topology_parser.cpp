@@ -8,7 +8,7 @@
 #include <string>
 
 #include "control/core/status.hpp"
-#include "firmware/can_topology_file.hpp"
+#include "firmware/loaders/can_topology_file.hpp"
 #include "hal/socketcan/topology.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {

@@ -3,8 +3,8 @@
 // does the world step once ODE's arenas are warm (standing robot, one obstacle).
 #include <gtest/gtest.h>
 
-#include "firmware/alloc_counter.hpp"
-#include "firmware/config/urdf_loader.hpp"
+#include "firmware/alloc_counter/alloc_counter.hpp"
+#include "firmware/loaders/urdf_loader.hpp"
 #include "sim_hal/sim_hal.hpp"
 #include "sim_hal/world/kinematics.hpp"
 #include "tests/sim_hal/stand_helper.hpp"

@@ -7,7 +7,7 @@
 #include <cmath>
 #include <string>
 
-#include "firmware/config/urdf_loader.hpp"
+#include "firmware/loaders/urdf_loader.hpp"
 #include "sim_hal/world/kinematics.hpp"
 #include "tests/support/test_paths.hpp"
 

@@ -5,7 +5,6 @@ strider_add_library(NAME busim_driver SRCS driver_emulator.cpp DEPS strider::hal
 if(STRIDER_WITH_ODE)
   strider_add_library(NAME busim
     SRCS fault_plan.cpp bus_simulator.cpp
-    DEPS strider::busim_driver strider::hal_socketcan strider::sim_world strider::config)
-  strider_add_executable(NAME strider-busim SRCS busim_main.cpp
-    DEPS strider::busim strider::runtime strider::can_topology_file)
+    DEPS strider::busim_driver strider::hal_socketcan strider::hal_udp_obstacles strider::sim_world strider::loaders)
+  strider_add_executable(NAME strider-busim SRCS busim_main.cpp DEPS strider::busim strider::locomotion)
 endif()

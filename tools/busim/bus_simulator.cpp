@@ -45,7 +45,7 @@ BusSimulator::BusSimulator(const hal::socketcan::Topology& topology, sim::World&
       bus_of_[static_cast<std::size_t>(js.actuated)] = static_cast<int>(b);
     }
   }
-  if (cfg_.obstacle_port > 0) obstacles_ = std::make_unique<hal::socketcan::UdpObstacleSender>(cfg_.obstacle_port);
+  if (cfg_.obstacle_port > 0) obstacles_ = std::make_unique<hal::udp::UdpObstacleSender>(cfg_.obstacle_port);
   res_.base_start = world_.ground_truth().q.head<3>();
   res_.base_controlled_end = res_.base_start;
 }

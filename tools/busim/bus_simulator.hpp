@@ -15,7 +15,7 @@
 
 #include "hal/socketcan/topology.hpp"
 #include "hal/socketcan/transport.hpp"
-#include "hal/socketcan/udp_obstacle_source.hpp"
+#include "hal/udp_obstacles/udp_obstacle_source.hpp"
 #include "sim_hal/world/world.hpp"
 #include "tools/busim/driver_emulator.hpp"
 #include "tools/busim/fault_plan.hpp"
@@ -121,7 +121,7 @@ class BusSimulator {
   double dt_ = 0.001;
   std::uint8_t imu_seq_ = 0;
   std::mt19937_64 rng_;
-  std::unique_ptr<hal::socketcan::UdpObstacleSender> obstacles_;
+  std::unique_ptr<hal::udp::UdpObstacleSender> obstacles_;
   BusimResult res_;
 };
 

@@ -13,14 +13,14 @@
 #include "control/core/status.hpp"
 #include "control/model/knee_coupling.hpp"
 #include "control/model/robot_model.hpp"
-#include "firmware/can_topology_file.hpp"
-#include "firmware/cli.hpp"
-#include "firmware/config/urdf_loader.hpp"
-#include "firmware/params.hpp"
-#include "firmware/rt_setup.hpp"
-#include "firmware/scenario.hpp"
-#include "firmware/sim_scenario.hpp"
-#include "firmware/version.hpp"
+#include "control/locomotion/standing_configuration.hpp"
+#include "firmware/loaders/can_topology_file.hpp"
+#include "firmware/loaders/cli.hpp"
+#include "firmware/loaders/urdf_loader.hpp"
+#include "firmware/loaders/params.hpp"
+#include "firmware/loaders/scenario.hpp"
+#include "firmware/loaders/scenario_world.hpp"
+#include "firmware/loaders/version.hpp"
 #include "hal/socketcan/transport.hpp"
 #include "sim_hal/world/world.hpp"
 #include "tools/busim/bus_simulator.hpp"
@@ -56,9 +56,9 @@ int Main(int argc, char** argv) {
 
   sc::Topology topo = firmware::LoadTopologyFile(cli.str("--topology"));
   if (cli.given("--interfaces")) firmware::RenameInterfaces(cli.str("--interfaces"), &topo);
-  const core::RobotDescription desc = config::LoadUrdf(cli.str("--model"));
-  firmware::ControllerParams params = firmware::DefaultParams(desc);
-  if (cli.given("--config")) firmware::ApplyParamsFile(cli.str("--config"), &params);
+  const firmware::RobotSetup setup = firmware::LoadRobotSetup(cli.str("--model"), cli.str("--config"));
+  const core::RobotDescription& desc = setup.desc;
+  const firmware::ControllerParams& params = setup.params;
   const firmware::Scenario scenario = firmware::LoadScenario(cli.str("--scenario"));
   std::vector<FaultSpec> faults;
   if (cli.given("--faults")) faults = LoadFaultFile(cli.str("--faults"));
@@ -73,7 +73,10 @@ int Main(int argc, char** argv) {
   wc.imu.enabled = cli.on("--imu-noise");
   firmware::AddScenarioEvents(scenario, &wc);
   sim::World world(desc, wc);
-  const core::ConfigVector q0 = firmware::NominalStandingConfiguration(desc, params.posture);
+  model::RobotModel robot_model;  // the program's one model: where the robot stands at the start
+  if (robot_model.Init(desc) != core::Status::kOk)
+    throw core::ConfigError("robot model: " + std::string(robot_model.init_error()));
+  const core::ConfigVector q0 = locomotion::NominalStandingConfiguration(robot_model, params.posture);
   const core::VelocityVector v0 = core::VelocityVector::Zero();
   if (world.SetState(q0, v0) != core::Status::kOk)
     throw core::ConfigError("busim: cannot place the robot: " + std::string(world.last_error()));

@@ -7,7 +7,7 @@
 #include <sstream>
 
 #include "control/core/status.hpp"
-#include "firmware/config/yaml_fields.hpp"
+#include "firmware/loaders/yaml_fields.hpp"
 
 namespace strider::busim {
 namespace {

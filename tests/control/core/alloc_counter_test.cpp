@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
 // The allocation counter must see every kind of heap allocation, and only the calling thread's.
-#include "firmware/alloc_counter.hpp"
+#include "firmware/alloc_counter/alloc_counter.hpp"
 
 #include <gtest/gtest.h>
 

@@ -9,7 +9,7 @@
 #include <algorithm>
 #include <random>
 
-#include "firmware/alloc_counter.hpp"
+#include "firmware/alloc_counter/alloc_counter.hpp"
 
 namespace strider::estimation {
 namespace {

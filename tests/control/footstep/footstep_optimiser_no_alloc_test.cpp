@@ -7,7 +7,7 @@
 
 #include <memory>
 
-#include "firmware/alloc_counter.hpp"
+#include "firmware/alloc_counter/alloc_counter.hpp"
 #include "tests/control/footstep/footstep_test_scenes.hpp"
 
 namespace strider::footstep {

@@ -97,8 +97,9 @@ TEST(KneeCouplingTest, ReduceAndExpandRoundTrip) {
 }
 
 TEST(KneeCouplingTest, ReducedJacobianTimesReducedVelocityEqualsJacobianTimesExpandedVelocity) {
-  RobotModel m;
-  ASSERT_EQ(m.Init(Draco3()), core::Status::kOk);
+  RobotModel model;
+  ASSERT_EQ(model.Init(Draco3()), core::Status::kOk);
+  RobotData m(model);
   std::mt19937 rng(63);
   Matrix6xNv J;
   Matrix6xNr Jr;
@@ -107,10 +108,10 @@ TEST(KneeCouplingTest, ReducedJacobianTimesReducedVelocityEqualsJacobianTimesExp
     ASSERT_EQ(m.Update(s.q, s.v), core::Status::kOk);
     const core::ReducedVector vr = ReduceVelocity(s.v);
     for (const char* name : kCheckedFrames) {
-      m.ComputeFrameJacobian(m.FrameIndex(name), Vec3(0.11, 0.05, 0.0), &J);
+      m.ComputeFrameJacobian(model.FrameIndex(name), Vec3(0.11, 0.05, 0.0), &J);
       ReduceJacobian<6>(J, &Jr);
       EXPECT_LE(RelError(Vec6(Jr * vr), Vec6(J * ExpandVelocity(vr))), 1e-14) << name;
-      EXPECT_LE(RelError(Vec6(Jr * vr), m.FrameVelocity(m.FrameIndex(name), Vec3(0.11, 0.05, 0.0))), 1e-13);
+      EXPECT_LE(RelError(Vec6(Jr * vr), m.FrameVelocity(model.FrameIndex(name), Vec3(0.11, 0.05, 0.0))), 1e-13);
     }
   }
 }
@@ -119,8 +120,9 @@ TEST(KneeCouplingTest, ReducedJacobianTimesReducedVelocityEqualsJacobianTimesExp
 // (T(e_a + e_b) - T(e_a - e_b)) / 2 off it, with T from finite differences of the body poses along the
 // constrained motion q(t) = Integrate(q, t G v_r) (which keeps q_jp = q_jd).
 TEST(KneeCouplingTest, ReducedMassMatrixMatchesKineticEnergyOfTheReducedSystem) {
-  RobotModel m;
-  ASSERT_EQ(m.Init(Draco3()), core::Status::kOk);
+  RobotModel model;
+  ASSERT_EQ(model.Init(Draco3()), core::Status::kOk);
+  RobotData m(model);
   std::mt19937 rng(64);
   for (int sample = 0; sample < 3; ++sample) {
     const State s = CoupledState(rng);
@@ -148,8 +150,9 @@ TEST(KneeCouplingTest, ReducedMassMatrixMatchesKineticEnergyOfTheReducedSystem) 
 
 // The reduced equation of motion M_r a_r + h_r = tau_r is G^T of the full one along the constrained motion.
 TEST(KneeCouplingTest, ReducedDynamicsEqualProjectedInverseDynamics) {
-  RobotModel m;
-  ASSERT_EQ(m.Init(Draco3()), core::Status::kOk);
+  RobotModel model;
+  ASSERT_EQ(model.Init(Draco3()), core::Status::kOk);
+  RobotData m(model);
   std::mt19937 rng(65);
   MatrixNv M;
   MatrixNr Mr;

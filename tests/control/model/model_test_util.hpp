@@ -12,7 +12,7 @@
 #include "control/core/robot_description.hpp"
 #include "control/model/configuration.hpp"
 #include "control/model/robot_model.hpp"
-#include "firmware/config/urdf_loader.hpp"
+#include "firmware/loaders/urdf_loader.hpp"
 #include "tests/support/test_paths.hpp"
 
 namespace strider::model::test {
@@ -112,7 +112,7 @@ struct BodyRates {
   std::array<Vec3, core::kNumBodies> w;
 };
 
-inline BodyRates FiniteDifferenceBodyRates(RobotModel* m, const core::ConfigVector& q, const core::VelocityVector& v) {
+inline BodyRates FiniteDifferenceBodyRates(RobotData* m, const core::ConfigVector& q, const core::VelocityVector& v) {
   const auto& d = Draco3();
   std::array<core::Transform, core::kNumBodies> plus;
   std::array<core::Transform, core::kNumBodies> minus;
@@ -130,7 +130,7 @@ inline BodyRates FiniteDifferenceBodyRates(RobotModel* m, const core::ConfigVect
 }
 
 /// Kinetic energy 1/2 sum_i (m_i |v_Ci|^2 + w_i^T I_Wi w_i) [J] from finite-difference body rates.
-inline double KineticEnergy(RobotModel* m, const core::ConfigVector& q, const core::VelocityVector& v) {
+inline double KineticEnergy(RobotData* m, const core::ConfigVector& q, const core::VelocityVector& v) {
   const auto& d = Draco3();
   const BodyRates r = FiniteDifferenceBodyRates(m, q, v);
   if (m->Update(q) != core::Status::kOk) std::abort();

@@ -32,15 +32,17 @@ class RobotModelDartTest : public ::testing::Test {
     dart_ = std::make_unique<DartReference>(strider::test::ModelPath());
     model_ = std::make_unique<RobotModel>();
     ASSERT_EQ(model_->Init(Draco3()), core::Status::kOk) << model_->init_error();
+    data_ = std::make_unique<RobotData>(*model_);
   }
   static void TearDownTestSuite() {
     dart_.reset();
+    data_.reset();
     model_.reset();
   }
   // Sets the same state in both; returns it.
   State Set(std::mt19937& rng) {
     const State s = RandomState(rng);
-    EXPECT_EQ(model_->Update(s.q, s.v), core::Status::kOk);
+    EXPECT_EQ(data_->Update(s.q, s.v), core::Status::kOk);
     dart_->SetState(s.q, s.v, s.a);
     return s;
   }
@@ -54,10 +56,12 @@ class RobotModelDartTest : public ::testing::Test {
 
   static std::unique_ptr<DartReference> dart_;
   static std::unique_ptr<RobotModel> model_;
+  static std::unique_ptr<RobotData> data_;
 };
 
 std::unique_ptr<DartReference> RobotModelDartTest::dart_;
 std::unique_ptr<RobotModel> RobotModelDartTest::model_;
+std::unique_ptr<RobotData> RobotModelDartTest::data_;
 
 TEST_F(RobotModelDartTest, SkeletonHasTheSameDofsAndMass) {
   EXPECT_EQ(dart_->num_dofs(), core::kNv);
@@ -71,7 +75,7 @@ TEST_F(RobotModelDartTest, MassMatrixMatchesDart) {
   MatrixNv M;
   for (int i = 0; i < kSamples; ++i) {
     Set(rng);
-    model_->ComputeMassMatrix(&M);
+    data_->ComputeMassMatrix(&M);
     const MatrixNv Md = dart_->MassMatrix();
     const double e = RelError(M, Md);
     w.See(e);
@@ -88,8 +92,8 @@ TEST_F(RobotModelDartTest, NonlinearEffectsAndGravityMatchDart) {
   core::VelocityVector g;
   for (int i = 0; i < kSamples; ++i) {
     Set(rng);
-    model_->ComputeNonlinearEffects(&h);
-    model_->ComputeGravity(&g);
+    data_->ComputeNonlinearEffects(&h);
+    data_->ComputeGravity(&g);
     const double eh = RelError(h, dart_->CoriolisAndGravity());
     const double eg = RelError(g, dart_->Gravity());
     wh.See(eh);
@@ -105,7 +109,7 @@ TEST_F(RobotModelDartTest, InverseDynamicsMatchesDart) {
   core::VelocityVector tau;
   for (int i = 0; i < kSamples; ++i) {
     const State s = Set(rng);
-    model_->ComputeInverseDynamics(s.a, &tau);
+    data_->ComputeInverseDynamics(s.a, &tau);
     const double e = RelError(tau, dart_->InverseDynamics());
     w.See(e);
     ASSERT_LE(e, kTol) << "sample " << i;
@@ -118,7 +122,7 @@ TEST_F(RobotModelDartTest, EveryFramePoseMatchesDart) {
   for (int i = 0; i < kSamples; ++i) {
     Set(rng);
     for (int f = 0; f < model_->num_frames(); ++f) {
-      const core::Transform X = model_->FramePose(f);
+      const core::Transform X = data_->FramePose(f);
       const core::Transform Xd = dart_->LinkPose(Draco3().frames[static_cast<std::size_t>(f)].name.view());
       const double e = std::max(RelError(X.R, Xd.R), RelError(X.p, Xd.p));
       w.See(e);
@@ -146,10 +150,10 @@ TEST_F(RobotModelDartTest, FrameJacobiansVelocitiesAndBiasesMatchDart) {
         std::copy(corners.begin(), corners.end(), points.begin() + 1);
       }
       for (const Vec3& p : points) {
-        model_->ComputeFrameJacobian(f, p, &J);
+        data_->ComputeFrameJacobian(f, p, &J);
         const double ej = RelError(J, dart_->PointJacobian(name, p));
-        const double ev = RelError(model_->FrameVelocity(f, p), dart_->PointVelocity(name, p));
-        const double eb = RelError(model_->FrameBias(f, p), dart_->PointBias(name, p));
+        const double ev = RelError(data_->FrameVelocity(f, p), dart_->PointVelocity(name, p));
+        const double eb = RelError(data_->FrameBias(f, p), dart_->PointBias(name, p));
         wj.See(ej);
         wv.See(ev);
         wb.See(eb);
@@ -170,11 +174,11 @@ TEST_F(RobotModelDartTest, ComJacobianVelocityAndBiasMatchDart) {
   Matrix3xNv J;
   for (int i = 0; i < kSamples; ++i) {
     Set(rng);
-    model_->ComputeComJacobian(&J);
-    const double ec = RelError(model_->com_position(), dart_->Com());
+    data_->ComputeComJacobian(&J);
+    const double ec = RelError(data_->com_position(), dart_->Com());
     const double ej = RelError(J, dart_->ComJacobian());
-    const double ev = RelError(model_->com_velocity(), dart_->ComVelocity());
-    const double eb = RelError(model_->ComputeComBias(), dart_->ComBias());
+    const double ev = RelError(data_->com_velocity(), dart_->ComVelocity());
+    const double eb = RelError(data_->ComputeComBias(), dart_->ComBias());
     wc.See(ec);
     wj.See(ej);
     wv.See(ev);
@@ -192,16 +196,16 @@ TEST_F(RobotModelDartTest, ComJacobianVelocityAndBiasMatchDart) {
 TEST_F(RobotModelDartTest, LockedInertiaAtNominalStanceMatchesDartBaseBlock) {
   const core::ConfigVector q = NominalStance(0.833);
   const core::VelocityVector zero = core::VelocityVector::Zero();
-  ASSERT_EQ(model_->Update(q), core::Status::kOk);
+  ASSERT_EQ(data_->Update(q), core::Status::kOk);
   dart_->SetState(q, zero, zero);
   const MatrixNv M = dart_->MassMatrix();  // our order: [v_B, w_B, joints]
   const double m = M(0, 0);
   const Mat3 I_origin_B = M.block<3, 3>(3, 3);
-  const core::Transform X_WB = model_->body_pose(0);
+  const core::Transform X_WB = data_->body_pose(0);
   const Vec3 c_B = X_WB.R.transpose() * (dart_->Com() - X_WB.p);
   const Mat3 I_dart = I_origin_B - m * (c_B.squaredNorm() * Mat3::Identity() - c_B * c_B.transpose());
-  const Mat3 I_base = model_->ComputeLockedInertiaBase();
-  const Mat3 I_world = model_->ComputeLockedInertiaWorld();
+  const Mat3 I_base = data_->ComputeLockedInertiaBase();
+  const Mat3 I_world = data_->ComputeLockedInertiaWorld();
   std::printf("  locked inertia about the CoM at the nominal stance, base axes [kg m^2]:\n");
   for (int r = 0; r < 3; ++r) std::printf("    %10.6f %10.6f %10.6f\n", I_base(r, 0), I_base(r, 1), I_base(r, 2));
   std::printf("  CoM height above the base origin %.4f m, mass %.4f kg\n", c_B.z(), m);

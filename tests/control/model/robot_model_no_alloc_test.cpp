@@ -7,7 +7,7 @@
 #include "control/model/configuration.hpp"
 #include "control/model/knee_coupling.hpp"
 #include "control/model/robot_model.hpp"
-#include "firmware/alloc_counter.hpp"
+#include "firmware/alloc_counter/alloc_counter.hpp"
 #include "tests/control/model/model_test_util.hpp"
 
 namespace strider::model::test {
@@ -29,7 +29,7 @@ struct Outputs {
   double sum = 0.0;
 };
 
-void OneTick(RobotModel* m, const std::vector<State>& states, int i, const std::array<int, 4>& frames, Outputs* o) {
+void OneTick(RobotData* m, const std::vector<State>& states, int i, const std::array<int, 4>& frames, Outputs* o) {
   const State& s = states[static_cast<std::size_t>(i) % states.size()];
   if (m->Update(s.q, s.v) != core::Status::kOk) o->sum += 1e9;
   for (const int f : frames) {
@@ -61,13 +61,14 @@ void OneTick(RobotModel* m, const std::vector<State>& states, int i, const std::
 }
 
 TEST(RobotModelNoAllocTest, PerTickFunctionsDoNotAllocate) {
-  RobotModel m;
-  ASSERT_EQ(m.Init(Draco3()), core::Status::kOk);
+  RobotModel model;
+  ASSERT_EQ(model.Init(Draco3()), core::Status::kOk);
+  RobotData m(model);
   std::mt19937 rng(71);
   std::vector<State> states;
   for (int i = 0; i < 64; ++i) states.push_back(RandomState(rng));
-  const std::array<int, 4> frames = {m.FrameIndex("l_foot_contact"), m.FrameIndex("r_foot_contact"),
-                                     m.FrameIndex("l_hand_contact"), m.FrameIndex("torso_imu")};
+  const std::array<int, 4> frames = {model.FrameIndex("l_foot_contact"), model.FrameIndex("r_foot_contact"),
+                                     model.FrameIndex("l_hand_contact"), model.FrameIndex("torso_imu")};
   Outputs out;
   for (int i = 0; i < 100; ++i) OneTick(&m, states, i, frames, &out);  // warm-up
 

@@ -110,11 +110,12 @@ TEST(RobotModelTest, InitRejectsBadAxesFramesAndJointOrder) {
 }
 
 TEST(RobotModelTest, UpdateRejectsUninitialisedModelAndNonFiniteInput) {
-  RobotModel m;
+  RobotModel model;
+  RobotData m(model);  // bound to the model before it is initialised
   std::mt19937 rng(11);
   const State s = RandomState(rng);
   EXPECT_EQ(m.Update(s.q, s.v), core::Status::kNotInitialised);
-  ASSERT_EQ(m.Init(Draco3()), core::Status::kOk);
+  ASSERT_EQ(model.Init(Draco3()), core::Status::kOk);
   EXPECT_EQ(m.Update(s.q, s.v), core::Status::kOk);
   EXPECT_TRUE(m.state_valid());
   core::ConfigVector q = s.q;
@@ -131,15 +132,16 @@ TEST(RobotModelTest, UpdateRejectsUninitialisedModelAndNonFiniteInput) {
 }
 
 TEST(RobotModelTest, UpdateNormalisesTheBaseQuaternion) {
-  RobotModel m = MakeModel();
+  const RobotModel model = MakeModel();
+  RobotData m(model);
   std::mt19937 rng(12);
   const State s = RandomState(rng);
   ASSERT_EQ(m.Update(s.q), core::Status::kOk);
-  const core::Transform X = m.FramePose(m.FrameIndex("l_hand_contact"));
+  const core::Transform X = m.FramePose(model.FrameIndex("l_hand_contact"));
   core::ConfigVector q = s.q;
   q.segment<4>(3) *= 1.3;
   ASSERT_EQ(m.Update(q), core::Status::kOk);
-  const core::Transform Y = m.FramePose(m.FrameIndex("l_hand_contact"));
+  const core::Transform Y = m.FramePose(model.FrameIndex("l_hand_contact"));
   EXPECT_LE(RelError(Y.R, X.R), 1e-14);
   EXPECT_LE(RelError(Y.p, X.p), 1e-14);
 }
@@ -149,14 +151,15 @@ TEST(RobotModelTest, UpdateNormalisesTheBaseQuaternion) {
 // ------------------------------------------------------------------------------------------------------------
 
 TEST(RobotModelTest, FrameJacobianMatchesFiniteDifferenceOfPose) {
-  RobotModel m = MakeModel();
+  const RobotModel model = MakeModel();
+  RobotData m(model);
   std::mt19937 rng(21);
   Matrix6xNv J;
   double worst = 0.0;
   for (int i = 0; i < kSamples; ++i) {
     const State s = RandomState(rng);
     for (const char* name : kCheckedFrames) {
-      const int f = m.FrameIndex(name);
+      const int f = model.FrameIndex(name);
       const Vec3 p(0.11, -0.05, 0.02);
       ASSERT_EQ(m.Update(Along(s.q, s.v, kStep)), core::Status::kOk);
       const core::Transform Xp = m.FramePose(f);
@@ -177,7 +180,8 @@ TEST(RobotModelTest, FrameJacobianMatchesFiniteDifferenceOfPose) {
 }
 
 TEST(RobotModelTest, FrameBiasMatchesDerivativeOfJacobianTimesVelocity) {
-  RobotModel m = MakeModel();
+  const RobotModel model = MakeModel();
+  RobotData m(model);
   std::mt19937 rng(22);
   Matrix6xNv Jp;
   Matrix6xNv Jm;
@@ -185,7 +189,7 @@ TEST(RobotModelTest, FrameBiasMatchesDerivativeOfJacobianTimesVelocity) {
   for (int i = 0; i < kSamples; ++i) {
     const State s = RandomState(rng);
     for (const char* name : kCheckedFrames) {
-      const int f = m.FrameIndex(name);
+      const int f = model.FrameIndex(name);
       for (const Vec3& p : SoleCorners()) {
         ASSERT_EQ(m.Update(Along(s.q, s.v, kStep)), core::Status::kOk);
         m.ComputeFrameJacobian(f, p, &Jp);
@@ -203,7 +207,8 @@ TEST(RobotModelTest, FrameBiasMatchesDerivativeOfJacobianTimesVelocity) {
 }
 
 TEST(RobotModelTest, ComJacobianMatchesFiniteDifferenceOfCom) {
-  RobotModel m = MakeModel();
+  const RobotModel model = MakeModel();
+  RobotData m(model);
   std::mt19937 rng(23);
   Matrix3xNv J;
   Matrix3xNv fd;
@@ -224,7 +229,8 @@ TEST(RobotModelTest, ComJacobianMatchesFiniteDifferenceOfCom) {
 }
 
 TEST(RobotModelTest, ComBiasMatchesDerivativeOfComJacobianTimesVelocity) {
-  RobotModel m = MakeModel();
+  const RobotModel model = MakeModel();
+  RobotData m(model);
   std::mt19937 rng(24);
   Matrix3xNv Jp;
   Matrix3xNv Jm;
@@ -245,7 +251,8 @@ TEST(RobotModelTest, ComBiasMatchesDerivativeOfComJacobianTimesVelocity) {
 // ------------------------------------------------------------------------------------------------------------
 
 TEST(RobotModelTest, CentroidalMomentumMatchesSumOverBodies) {
-  RobotModel m = MakeModel();
+  const RobotModel model = MakeModel();
+  RobotData m(model);
   const auto& d = Draco3();
   std::mt19937 rng(31);
   Matrix6xNv A_G;
@@ -268,12 +275,13 @@ TEST(RobotModelTest, CentroidalMomentumMatchesSumOverBodies) {
     m.ComputeComJacobian(&J_C);
     EXPECT_LE(RelError(m.centroidal_momentum(), sum), kFdTol) << "sample " << i;
     EXPECT_LE(RelError(Vec6(A_G * s.v), m.centroidal_momentum()), 1e-13) << "sample " << i;
-    EXPECT_LE(RelError(Matrix3xNv(A_G.topRows<3>()), Matrix3xNv(m.total_mass() * J_C)), 1e-14);
+    EXPECT_LE(RelError(Matrix3xNv(A_G.topRows<3>()), Matrix3xNv(model.total_mass() * J_C)), 1e-14);
   }
 }
 
 TEST(RobotModelTest, CentroidalBiasMatchesDerivativeOfCentroidalMomentum) {
-  RobotModel m = MakeModel();
+  const RobotModel model = MakeModel();
+  RobotData m(model);
   std::mt19937 rng(32);
   Matrix6xNv Ap;
   Matrix6xNv Am;
@@ -294,7 +302,8 @@ TEST(RobotModelTest, CentroidalBiasMatchesDerivativeOfCentroidalMomentum) {
 // ------------------------------------------------------------------------------------------------------------
 
 TEST(RobotModelTest, MassMatrixMatchesKineticEnergy) {
-  RobotModel m = MakeModel();
+  const RobotModel model = MakeModel();
+  RobotData m(model);
   std::mt19937 rng(41);
   MatrixNv M;
   for (int i = 0; i < kSamples; ++i) {
@@ -310,7 +319,8 @@ TEST(RobotModelTest, MassMatrixMatchesKineticEnergy) {
 // Along q(t) with constant v, d/dt (1/2 v^T M v) = 1/2 v^T Mdot v = v^T C v (Mdot - 2C is skew): checks the
 // Coriolis part of h against finite differences of the mass matrix.
 TEST(RobotModelTest, CoriolisPowerEqualsRateOfKineticEnergy) {
-  RobotModel m = MakeModel();
+  const RobotModel model = MakeModel();
+  RobotData m(model);
   std::mt19937 rng(42);
   MatrixNv Mp;
   MatrixNv Mm;
@@ -334,12 +344,13 @@ TEST(RobotModelTest, CoriolisPowerEqualsRateOfKineticEnergy) {
 // J_i the world-aligned Jacobian of body i's CoM, and a_i, alpha_i = d/dt (J_i v) at v-dot = 0 by central
 // differences): an independent check of the whole bias vector, gyroscopic terms included.
 TEST(RobotModelTest, NonlinearEffectsEqualProjectedNewtonEulerEquationsOfEveryBody) {
-  RobotModel m = MakeModel();
+  const RobotModel model = MakeModel();
+  RobotData m(model);
   const auto& d = Draco3();
   // The frame of each body (its link frame, identity in the body).
   std::array<int, core::kNumBodies> body_frame{};
   for (int b = 0; b < core::kNumBodies; ++b) {
-    body_frame[static_cast<std::size_t>(b)] = m.FrameIndex(d.bodies[static_cast<std::size_t>(b)].name.view());
+    body_frame[static_cast<std::size_t>(b)] = model.FrameIndex(d.bodies[static_cast<std::size_t>(b)].name.view());
     ASSERT_GE(body_frame[static_cast<std::size_t>(b)], 0);
   }
   std::mt19937 rng(45);
@@ -376,7 +387,8 @@ TEST(RobotModelTest, NonlinearEffectsEqualProjectedNewtonEulerEquationsOfEveryBo
 
 // The generalised gravity is minus the gradient of the potential energy m g z_C: g(q) = m g J_C^T e_z.
 TEST(RobotModelTest, GravityIsGradientOfPotentialEnergy) {
-  RobotModel m = MakeModel();
+  const RobotModel model = MakeModel();
+  RobotData m(model);
   std::mt19937 rng(43);
   core::VelocityVector g;
   core::VelocityVector h;
@@ -387,14 +399,15 @@ TEST(RobotModelTest, GravityIsGradientOfPotentialEnergy) {
     m.ComputeGravity(&g);
     m.ComputeNonlinearEffects(&h);
     m.ComputeComJacobian(&J_C);
-    const core::VelocityVector expected = m.total_mass() * kGravity * J_C.row(2).transpose();
+    const core::VelocityVector expected = model.total_mass() * kGravity * J_C.row(2).transpose();
     EXPECT_LE(RelError(g, expected), 1e-13) << "sample " << i;
     EXPECT_LE(RelError(h, g), 1e-15) << "sample " << i;  // v = 0
   }
 }
 
 TEST(RobotModelTest, InverseDynamicsEqualsMassMatrixTimesAccelerationPlusNonlinearEffects) {
-  RobotModel m = MakeModel();
+  const RobotModel model = MakeModel();
+  RobotData m(model);
   std::mt19937 rng(44);
   MatrixNv M;
   core::VelocityVector h;
@@ -414,7 +427,8 @@ TEST(RobotModelTest, InverseDynamicsEqualsMassMatrixTimesAccelerationPlusNonline
 // ------------------------------------------------------------------------------------------------------------
 
 TEST(RobotModelTest, LockedInertiaAtNominalStanceIsSymmetricPositiveDefiniteAndFrameInvariant) {
-  RobotModel m = MakeModel();
+  const RobotModel model = MakeModel();
+  RobotData m(model);
   const auto& d = Draco3();
   const core::ConfigVector q = NominalStance(0.833);
   ASSERT_EQ(m.Update(q), core::Status::kOk);

@@ -9,7 +9,7 @@
 #include <cmath>
 #include <limits>
 
-#include "firmware/alloc_counter.hpp"
+#include "firmware/alloc_counter/alloc_counter.hpp"
 
 namespace strider::mpc {
 namespace {

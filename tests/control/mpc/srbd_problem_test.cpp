@@ -13,7 +13,7 @@
 
 #include "control/mpc/contact_schedule.hpp"
 #include "control/mpc/srbd_math.hpp"
-#include "firmware/alloc_counter.hpp"
+#include "firmware/alloc_counter/alloc_counter.hpp"
 #include "tests/control/mpc/mpc_test_support.hpp"
 
 namespace strider::mpc {

@@ -21,5 +21,5 @@ strider_add_test(NAME swing_trajectory_test SRCS swing_trajectory_test.cpp LABEL
 # Whole-body controller at DRACO3 configurations (loads the model file; the default parameters come from firmware).
 if(TARGET strider::runtime)
   strider_add_test(NAME whole_body_controller_test SRCS whole_body_controller_test.cpp LABELS unit no_alloc
-                   DEPS strider::wbc strider::config strider::runtime)
+                   DEPS strider::wbc strider::loaders strider::runtime)
 endif()

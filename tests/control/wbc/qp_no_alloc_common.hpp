@@ -9,7 +9,7 @@
 #include <vector>
 
 #include "control/wbc/qp_solver.hpp"
-#include "firmware/alloc_counter.hpp"
+#include "firmware/alloc_counter/alloc_counter.hpp"
 #include "tests/control/wbc/qp_test_problems.hpp"
 
 namespace strider::wbc::test {

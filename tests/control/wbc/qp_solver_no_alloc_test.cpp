@@ -4,7 +4,7 @@
 #include <gtest/gtest.h>
 
 #include "control/wbc/qp_solver.hpp"
-#include "firmware/alloc_counter.hpp"
+#include "firmware/alloc_counter/alloc_counter.hpp"
 #include "tests/control/wbc/qp_no_alloc_common.hpp"
 
 namespace strider::wbc {

@@ -8,9 +8,9 @@
 #include <random>
 
 #include "control/model/knee_coupling.hpp"
-#include "firmware/alloc_counter.hpp"
-#include "firmware/config/urdf_loader.hpp"
-#include "firmware/params.hpp"
+#include "firmware/alloc_counter/alloc_counter.hpp"
+#include "firmware/loaders/urdf_loader.hpp"
+#include "firmware/loaders/params.hpp"
 #include "tests/support/test_paths.hpp"
 
 namespace strider::wbc {
@@ -34,25 +34,25 @@ class WholeBodyControllerTest : public ::testing::Test {
     qr(6) = 1.0;
     qr.tail<core::kNumActuated>() = params_.posture;
     q_ = model::ExpandConfiguration(qr);
-    ASSERT_EQ(model_.Update(q_), core::Status::kOk);
-    q_.head<3>() = -0.5 * (model_.FramePose(cfg_.left_sole_frame).p + model_.FramePose(cfg_.right_sole_frame).p);
+    ASSERT_EQ(data_.Update(q_), core::Status::kOk);
+    q_.head<3>() = -0.5 * (data_.FramePose(cfg_.left_sole_frame).p + data_.FramePose(cfg_.right_sole_frame).p);
     v_.setZero();
     Update();
   }
-  void Update() { ASSERT_EQ(model_.Update(q_, v_), core::Status::kOk); }
+  void Update() { ASSERT_EQ(data_.Update(q_, v_), core::Status::kOk); }
   core::ActuatedVector Joints() const { return model::ReduceConfiguration(q_).tail<core::kNumActuated>(); }
   core::ActuatedVector Rates() const { return model::ReduceVelocity(v_).tail<core::kNumActuated>(); }
 
   // A reference that asks for the current state (a static hold).
   WbcReference Hold() {
     WbcReference r;
-    r.com_pos = model_.com_position();
-    const core::Transform X = model_.FramePose(cfg_.torso_frame);
+    r.com_pos = data_.com_position();
+    const core::Transform X = data_.FramePose(cfg_.torso_frame);
     r.base_ori = core::Quat(X.R);
     r.posture = Joints();
     for (int f = 0; f < 2; ++f) {
       const auto i = static_cast<std::size_t>(f);
-      r.foot_pos[i] = model_.FramePose(f == 0 ? cfg_.left_sole_frame : cfg_.right_sole_frame).p;
+      r.foot_pos[i] = data_.FramePose(f == 0 ? cfg_.left_sole_frame : cfg_.right_sole_frame).p;
       r.force[i] = Vec3(0, 0, 0.5 * model_.total_mass() * model::kGravity);
     }
     return r;
@@ -61,6 +61,7 @@ class WholeBodyControllerTest : public ::testing::Test {
   core::RobotDescription desc_;
   firmware::ControllerParams params_;
   model::RobotModel model_;
+  model::RobotData data_{model_};
   WbcConfig cfg_;
   WholeBodyController wbc_;
   core::ConfigVector q_;
@@ -69,13 +70,13 @@ class WholeBodyControllerTest : public ::testing::Test {
 
 // Independent check of the torque map: tau_full = RNEA(q, v, G qdd) - sum_c J_c^T f_c with the corner Jacobians
 // taken from the model's point-Jacobian path; its knee reduction must be [0 (base); the WBC's tau (actuated)].
-void ExpectDynamicsConsistent(model::RobotModel& model, const WbcConfig& cfg, const WbcOutput& out) {
+void ExpectDynamicsConsistent(model::RobotData& data, const WbcConfig& cfg, const WbcOutput& out) {
   core::VelocityVector tau_full;
-  model.ComputeInverseDynamics(model::ExpandVelocity(out.qdd), &tau_full);
+  data.ComputeInverseDynamics(model::ExpandVelocity(out.qdd), &tau_full);
   model::Matrix6xNv J;
   for (int f = 0; f < 2; ++f) {
     for (int c = 0; c < core::kWbcPointsPerFoot; ++c) {
-      model.ComputeFrameJacobian(f == 0 ? cfg.left_sole_frame : cfg.right_sole_frame,
+      data.ComputeFrameJacobian(f == 0 ? cfg.left_sole_frame : cfg.right_sole_frame,
                                  cfg.corners[static_cast<std::size_t>(c)], &J);
       tau_full -= J.topRows<3>().transpose() * out.corner_force[static_cast<std::size_t>(f)][static_cast<std::size_t>(c)];
     }
@@ -113,15 +114,15 @@ TEST_F(WholeBodyControllerTest, TorquesMatchTheModelsInverseDynamicsAtRandomStat
     WbcReference ref = Hold();
     ref.com_pos += Vec3(0.02 * u(rng), 0.02 * u(rng), 0.01 * u(rng));
     WbcOutput out;
-    ASSERT_EQ(wbc_.Step(model_, ref, Joints(), Rates(), &out), core::Status::kOk) << trial;
-    ExpectDynamicsConsistent(model_, cfg_, out);
+    ASSERT_EQ(wbc_.Step(data_, ref, Joints(), Rates(), &out), core::Status::kOk) << trial;
+    ExpectDynamicsConsistent(data_, cfg_, out);
     ExpectContactLimits(cfg_, out, {true, true});
   }
 }
 
 TEST_F(WholeBodyControllerTest, AStaticHoldCarriesTheWeightWithStillFeet) {
   WbcOutput out;
-  ASSERT_EQ(wbc_.Step(model_, Hold(), Joints(), Rates(), &out), core::Status::kOk);
+  ASSERT_EQ(wbc_.Step(data_, Hold(), Joints(), Rates(), &out), core::Status::kOk);
   const double weight = model_.total_mass() * model::kGravity;
   EXPECT_NEAR(out.foot_force[0].z() + out.foot_force[1].z(), weight, 0.02 * weight);
   EXPECT_NEAR(out.foot_force[0].z(), out.foot_force[1].z(), 0.1 * weight);
@@ -129,11 +130,11 @@ TEST_F(WholeBodyControllerTest, AStaticHoldCarriesTheWeightWithStillFeet) {
   model::Matrix6xNv J;
   model::Matrix6xNr Jr;
   for (int sole : {cfg_.left_sole_frame, cfg_.right_sole_frame}) {
-    model_.ComputeFrameJacobian(sole, &J);
+    data_.ComputeFrameJacobian(sole, &J);
     model::ReduceJacobian<6>(J, &Jr);
-    EXPECT_LT((Jr * out.qdd + model_.FrameBias(sole, Vec3::Zero())).norm(), 1e-8);
+    EXPECT_LT((Jr * out.qdd + data_.FrameBias(sole, Vec3::Zero())).norm(), 1e-8);
   }
-  ExpectDynamicsConsistent(model_, cfg_, out);
+  ExpectDynamicsConsistent(data_, cfg_, out);
 }
 
 TEST_F(WholeBodyControllerTest, ASwingFootFollowsItsAccelerationAndCarriesNoForce) {
@@ -142,18 +143,18 @@ TEST_F(WholeBodyControllerTest, ASwingFootFollowsItsAccelerationAndCarriesNoForc
   ref.force[1].setZero();
   // Lift the right foot at 2 m/s^2 from rest at the current pose.
   ref.foot_acc[1] = Vec3(0, 0, 2.0);
-  ref.com_pos.y() = model_.FramePose(cfg_.left_sole_frame).p.y();  // CoM over the stance foot
+  ref.com_pos.y() = data_.FramePose(cfg_.left_sole_frame).p.y();  // CoM over the stance foot
   WbcOutput out;
-  ASSERT_EQ(wbc_.Step(model_, ref, Joints(), Rates(), &out), core::Status::kOk);
+  ASSERT_EQ(wbc_.Step(data_, ref, Joints(), Rates(), &out), core::Status::kOk);
   model::Matrix6xNv J;
   model::Matrix6xNr Jr;
-  model_.ComputeFrameJacobian(cfg_.right_sole_frame, &J);
+  data_.ComputeFrameJacobian(cfg_.right_sole_frame, &J);
   model::ReduceJacobian<6>(J, &Jr);
-  const Eigen::Matrix<double, 6, 1> a = Jr * out.qdd + model_.FrameBias(cfg_.right_sole_frame, Vec3::Zero());
+  const Eigen::Matrix<double, 6, 1> a = Jr * out.qdd + data_.FrameBias(cfg_.right_sole_frame, Vec3::Zero());
   EXPECT_NEAR(a(2), 2.0, 0.3);  // soft task: close, not exact
   EXPECT_EQ(out.foot_force[1].norm(), 0.0);
   ExpectContactLimits(cfg_, out, {true, false});
-  ExpectDynamicsConsistent(model_, cfg_, out);
+  ExpectDynamicsConsistent(data_, cfg_, out);
   // The command for the swing leg uses the swing gains.
   EXPECT_DOUBLE_EQ(out.cmd.joint[6].kp, cfg_.kp_swing(6));
 }
@@ -163,13 +164,13 @@ TEST_F(WholeBodyControllerTest, RejectsBadInputWithoutTouchingTheOutput) {
   out.tau.setConstant(7.0);
   WbcReference ref = Hold();
   ref.com_pos.x() = std::nan("");
-  EXPECT_EQ(wbc_.Step(model_, ref, Joints(), Rates(), &out), core::Status::kInvalidInput);
+  EXPECT_EQ(wbc_.Step(data_, ref, Joints(), Rates(), &out), core::Status::kInvalidInput);
   ref = Hold();
   ref.stance = {false, false};
-  EXPECT_EQ(wbc_.Step(model_, ref, Joints(), Rates(), &out), core::Status::kInvalidInput);
+  EXPECT_EQ(wbc_.Step(data_, ref, Joints(), Rates(), &out), core::Status::kInvalidInput);
   EXPECT_EQ(out.tau(0), 7.0);
   WholeBodyController uninitialised;
-  EXPECT_EQ(uninitialised.Step(model_, Hold(), Joints(), Rates(), &out), core::Status::kNotInitialised);
+  EXPECT_EQ(uninitialised.Step(data_, Hold(), Joints(), Rates(), &out), core::Status::kNotInitialised);
   WbcConfig bad = cfg_;
   bad.mu = -1.0;
   EXPECT_EQ(uninitialised.Init(bad), core::Status::kInvalidInput);
@@ -179,11 +180,11 @@ TEST_F(WholeBodyControllerTest, StepDoesNotAllocate) {
   const WbcReference ref = Hold();
   WbcOutput out;
   const core::ActuatedVector q = Joints(), qd = Rates();
-  ASSERT_EQ(wbc_.Step(model_, ref, q, qd, &out), core::Status::kOk);  // warm-up
+  ASSERT_EQ(wbc_.Step(data_, ref, q, qd, &out), core::Status::kOk);  // warm-up
   firmware::ScopedAllocCount count;
   for (int i = 0; i < 500; ++i) {
-    (void)model_.Update(q_, v_);
-    (void)wbc_.Step(model_, ref, q, qd, &out);
+    (void)data_.Update(q_, v_);
+    (void)wbc_.Step(data_, ref, q, qd, &out);
   }
   EXPECT_EQ(count.Stop(), 0u);
 }

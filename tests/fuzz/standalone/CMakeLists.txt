@@ -15,8 +15,8 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(URDFDOM REQUIRED IMPORTED_TARGET urdfdom)
 set(SAN -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined -g -O1)
 set(COMMON ${SRC}/hal/socketcan/codec.cpp ${SRC}/hal/socketcan/topology.cpp ${SRC}/hal/socketcan/transport.cpp
-           ${SRC}/hal/socketcan/socketcan_joint_bus.cpp ${SRC}/hal/socketcan/udp_obstacle_source.cpp
-           ${SRC}/firmware/can_topology_file.cpp ${SRC}/firmware/config/yaml_fields.cpp)
+           ${SRC}/hal/socketcan/socketcan_joint_bus.cpp ${SRC}/hal/udp_obstacles/udp_obstacle_source.cpp
+           ${SRC}/firmware/loaders/can_topology_file.cpp ${SRC}/firmware/loaders/yaml_fields.cpp)
 foreach(t fuzz_frame_decoder fuzz_topology_parser)
   add_executable(${t} ${SRC}/tests/fuzz/${t}.cpp ${COMMON})
   target_include_directories(${t} PRIVATE ${SRC})
@@ -26,5 +26,5 @@ foreach(t fuzz_frame_decoder fuzz_topology_parser)
   target_link_libraries(${t} PRIVATE Eigen3::Eigen yaml-cpp)
 endforeach()
 # The frame harness loads the URDF once (limits for the start-up checks).
-target_sources(fuzz_frame_decoder PRIVATE ${SRC}/firmware/config/urdf_loader.cpp)
+target_sources(fuzz_frame_decoder PRIVATE ${SRC}/firmware/loaders/urdf_loader.cpp)
 target_link_libraries(fuzz_frame_decoder PRIVATE PkgConfig::URDFDOM)

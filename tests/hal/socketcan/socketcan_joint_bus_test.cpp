@@ -11,9 +11,9 @@
 #include <thread>
 
 #include "control/core/fault.hpp"
-#include "firmware/alloc_counter.hpp"
-#include "firmware/can_topology_file.hpp"
-#include "firmware/config/urdf_loader.hpp"
+#include "firmware/alloc_counter/alloc_counter.hpp"
+#include "firmware/loaders/can_topology_file.hpp"
+#include "firmware/loaders/urdf_loader.hpp"
 #include "tests/hal/socketcan/fake_robot.hpp"
 #include "tests/support/test_paths.hpp"
 

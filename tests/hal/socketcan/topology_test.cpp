@@ -10,8 +10,8 @@
 #include <string>
 
 #include "control/core/status.hpp"
-#include "firmware/can_topology_file.hpp"
-#include "firmware/config/urdf_loader.hpp"
+#include "firmware/loaders/can_topology_file.hpp"
+#include "firmware/loaders/urdf_loader.hpp"
 #include "tests/support/test_paths.hpp"
 
 namespace strider::hal::socketcan {

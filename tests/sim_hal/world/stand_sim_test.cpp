@@ -6,7 +6,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "firmware/config/urdf_loader.hpp"
+#include "firmware/loaders/urdf_loader.hpp"
 #include "sim_hal/world/kinematics.hpp"
 #include "sim_hal/world/world.hpp"
 #include "tests/sim_hal/stand_helper.hpp"

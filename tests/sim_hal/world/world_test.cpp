@@ -11,7 +11,7 @@
 #include <random>
 #include <string>
 
-#include "firmware/config/urdf_loader.hpp"
+#include "firmware/loaders/urdf_loader.hpp"
 #include "sim_hal/world/kinematics.hpp"
 #include "tests/sim_hal/stand_helper.hpp"
 #include "tests/support/test_paths.hpp"

@@ -3,5 +3,5 @@
 strider_add_test(NAME driver_emulator_test SRCS driver_emulator_test.cpp LABELS unit DEPS strider::busim_driver)
 if(STRIDER_WITH_ODE)
   strider_add_test(NAME fault_plan_test SRCS fault_plan_test.cpp LABELS unit
-    DEPS strider::busim strider::can_topology_file)
+    DEPS strider::busim strider::loaders)
 endif()

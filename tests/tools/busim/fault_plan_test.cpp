@@ -5,7 +5,7 @@
 #include <gtest/gtest.h>
 
 #include "control/core/status.hpp"
-#include "firmware/can_topology_file.hpp"
+#include "firmware/loaders/can_topology_file.hpp"
 #include "tests/support/test_paths.hpp"
 
 namespace strider::busim {

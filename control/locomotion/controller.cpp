@@ -1,0 +1,430 @@
+// SPDX-License-Identifier: MIT
+#include "control/locomotion/controller.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <string>
+
+#include "control/core/status.hpp"
+#include "control/model/knee_coupling.hpp"
+#include "control/mpc/contact_schedule.hpp"
+#include "control/mpc/plan_interpolation.hpp"
+#include "control/wbc/swing_trajectory.hpp"
+
+namespace strider::locomotion {
+namespace {
+
+using core::Vec3;
+
+core::ConfigVector ConfigFrom(const Vec3& p, const core::Quat& q, const core::ActuatedVector& joints) {
+  model::ReducedConfigVector qr;
+  qr.head<3>() = p;
+  qr.segment<4>(3) = q.coeffs();
+  qr.tail<core::kNumActuated>() = joints;
+  return model::ExpandConfiguration(qr);
+}
+
+core::VelocityVector VelocityFrom(const Vec3& v_B, const Vec3& w_B, const core::ActuatedVector& qd) {
+  core::ReducedVector vr;
+  vr.head<3>() = v_B;
+  vr.segment<3>(3) = w_B;
+  vr.tail<core::kNumActuated>() = qd;
+  return model::ExpandVelocity(vr);
+}
+
+double Yaw(const Eigen::Matrix3d& R) { return std::atan2(R(1, 0), R(0, 0)); }
+
+double MicrosSince(std::chrono::steady_clock::time_point t0) noexcept {
+  return std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
+}
+
+}  // namespace
+
+void Controller::Init(const core::RobotDescription& desc, const ControllerParams& params, MpcClient* mpc) {
+  p_ = params;
+  mpc_ = mpc;
+  if (!(p_.rate_hz >= 100.0 && p_.rate_hz <= 4000.0))
+    throw core::ConfigError("control.rate_hz = " + std::to_string(p_.rate_hz) + " is out of range [100, 4000] Hz");
+  if (model_.Init(desc) != core::Status::kOk)
+    throw core::ConfigError("robot model: " + std::string(model_.init_error()));
+  left_sole_ = model_.FrameIndex("l_foot_contact");
+  right_sole_ = model_.FrameIndex("r_foot_contact");
+  torso_ = model_.FrameIndex("torso_link");
+  if (left_sole_ < 0 || right_sole_ < 0 || torso_ < 0)
+    throw core::ConfigError("robot model: needs frames l_foot_contact, r_foot_contact and torso_link");
+  const int imu = desc.FindFrame("torso_imu");
+  if (imu < 0 || desc.frames[static_cast<std::size_t>(imu)].body != 0)
+    throw core::ConfigError("robot model: needs frame torso_imu on the torso");
+
+  p_.stand.left_sole_frame = left_sole_;
+  p_.stand.right_sole_frame = right_sole_;
+  if (stand_.Init(p_.stand) != core::Status::kOk)
+    throw core::ConfigError("stand: gains must be finite, kp >= 0, kd > 0, tau_limit > 0");
+  p_.wbc.left_sole_frame = left_sole_;
+  p_.wbc.right_sole_frame = right_sole_;
+  p_.wbc.torso_frame = torso_;
+  p_.wbc.dt = 1.0 / p_.rate_hz;
+  if (wbc_.Init(p_.wbc) != core::Status::kOk)
+    throw core::ConfigError("wbc: invalid parameters (mu > 0, fz_max > fz_min >= 0, positive limits and kd)");
+
+  const core::Transform& X_BI = desc.frames[static_cast<std::size_t>(imu)].X_BF;
+  p_.estimator.R_IB = core::Quat(X_BI.R.transpose()).normalized();
+  p_.estimator.p_BI = X_BI.p;
+  p_.estimator.dt = 1.0 / p_.rate_hz;
+  if (estimator_.Init(p_.estimator) != core::Status::kOk)
+    throw core::ConfigError("estimator: noise levels must be > 0 and dt in (0, 0.05] s");
+  if (planner_.Init(p_.planner) != core::Status::kOk)
+    throw core::ConfigError("planner: invalid footstep planner parameters");
+  if (p_.planner_period_ticks < 1) throw core::ConfigError("planner.period_ticks must be >= 1");
+  if (!(p_.mpc_stale_s > p_.mpc.dt)) throw core::ConfigError("mpc.stale_s must exceed the node time mpc.dt");
+}
+
+void Controller::KinematicInput(const TickInput& in, estimation::EstimatorInput* e) noexcept {
+  // Base-relative leg kinematics: the model evaluated with the base at the origin and at rest.
+  const core::ConfigVector q_rel = ConfigFrom(Vec3::Zero(), core::Quat::Identity(), q_meas_);
+  const core::VelocityVector v_rel = VelocityFrom(Vec3::Zero(), Vec3::Zero(), qd_meas_);
+  (void)kin_.Update(q_rel, v_rel);
+  const std::array<int, 2> sole{left_sole_, right_sole_};
+  for (std::size_t f = 0; f < 2; ++f) {
+    e->p_BF[f] = kin_.FramePose(sole[f]).p;
+    e->v_BF[f] = kin_.FrameVelocity(sole[f], Vec3::Zero()).head<3>();
+  }
+  e->quat_WI = core::Quat(in.imu->quat_WI(3), in.imu->quat_WI(0), in.imu->quat_WI(1), in.imu->quat_WI(2));
+  e->w_I = in.imu->w_I;
+  e->a_I = in.imu->a_I;
+  for (int f = 0; f < 2; ++f) {
+    const auto i = static_cast<std::size_t>(f);
+    e->stance[i] = walking_ ? mpc::EvalFootReference(planned_, f, in.t).stance : true;
+  }
+}
+
+core::Status Controller::Start(const TickInput& in) {
+  for (int a = 0; a < core::kNumActuated; ++a) {
+    q_meas_(a) = in.joints->joint[static_cast<std::size_t>(a)].q;
+    qd_meas_(a) = 0.0;
+  }
+  estimation::EstimatorInput e;
+  KinematicInput(in, &e);
+  // World frame: origin below the sole midpoint, soles on z = 0.
+  const core::Quat q_WB = (e.quat_WI * p_.estimator.R_IB).normalized();
+  const Eigen::Matrix3d R = q_WB.toRotationMatrix();
+  const Vec3 mid = 0.5 * (R * e.p_BF[0] + R * e.p_BF[1]);
+  const Vec3 p_WB(-mid.x(), -mid.y(), -mid.z());
+  const core::Status s = estimator_.Reset(e, p_WB, Vec3::Zero());
+  if (s != core::Status::kOk) return s;
+  // Standing plan until a walk is set: both feet where they are, forever.
+  nominal_ = core::ContactPlan{};
+  nominal_.count = 2;
+  for (int f = 0; f < 2; ++f) {
+    auto& c = nominal_.contact[static_cast<std::size_t>(f)];
+    c.foot = static_cast<std::uint8_t>(f);
+    c.p_WS = p_WB + R * e.p_BF[static_cast<std::size_t>(f)];
+    c.p_WS.z() = 0.0;
+    c.yaw = Yaw(R);
+  }
+  nominal_.swing_height = p_.swing_height_m;
+  planned_ = nominal_;
+  next_mpc_t_ = in.t;
+  if (walk_scheduled_) {
+    const core::Status w = SetWalk(scheduled_walk_);
+    if (w != core::Status::kOk) return w;
+  }
+  return Estimate(in);
+}
+
+void Controller::ScheduleWalk(const footstep::NominalParams& walk) {
+  if (footstep::ValidateNominalParams(walk) != core::Status::kOk)
+    throw core::ConfigError("walk: invalid footstep parameters (steps, step_length_m, step_width_m, step_time_s, "
+                            "start_s out of the generator's range)");
+  scheduled_walk_ = walk;
+  walk_scheduled_ = true;
+}
+
+core::Status Controller::SetWalk(const footstep::NominalParams& walk) {
+  footstep::NominalParams w = walk;
+  const Vec3 mid = 0.5 * (nominal_.contact[0].p_WS + nominal_.contact[1].p_WS);
+  w.start_x_m = mid.x();
+  w.start_y_m = mid.y();
+  w.swing_height_m = p_.swing_height_m;
+  core::ContactPlan plan;
+  const core::Status s = footstep::GenerateNominalPlan(w, &plan);
+  if (s != core::Status::kOk) return s;
+  // Keep the measured initial stance.
+  for (int f = 0; f < 2; ++f) {
+    const auto i = static_cast<std::size_t>(f);
+    for (int k = 0; k < 2; ++k)
+      if (plan.contact[static_cast<std::size_t>(k)].foot == f) plan.contact[static_cast<std::size_t>(k)].p_WS = nominal_.contact[i].p_WS;
+  }
+  plan.seq = nominal_.seq + 1;
+  nominal_ = plan;
+  planned_ = plan;
+  walking_ = true;
+  // Snapshots on the gait's node grid (the schedule changes exactly at node boundaries).
+  const double dt = p_.mpc.dt;
+  const double k = std::ceil((next_mpc_t_ - w.start_s) / dt - 1e-9);
+  next_mpc_t_ = w.start_s + k * dt;
+  return core::Status::kOk;
+}
+
+double Controller::walk_end_s() const noexcept {
+  if (!walking_ || nominal_.count == 0) return std::numeric_limits<double>::infinity();
+  return nominal_.contact[static_cast<std::size_t>(nominal_.count - 1)].t_touchdown;
+}
+
+core::Status Controller::Estimate(const TickInput& in) noexcept {
+  ++tick_;
+  for (int a = 0; a < core::kNumActuated; ++a) {
+    q_meas_(a) = in.joints->joint[static_cast<std::size_t>(a)].q;
+    qd_meas_(a) = in.joints->joint[static_cast<std::size_t>(a)].qd;
+  }
+  if (!q_meas_.allFinite() || !qd_meas_.allFinite()) return core::Status::kInvalidInput;
+  if (in.truth != nullptr) {
+    state_ = *in.truth;
+  } else {
+    estimation::EstimatorInput e;
+    KinematicInput(in, &e);
+    estimation::EstimatorOutput o;
+    const core::Status s = estimator_.Update(e, &o);
+    if (s != core::Status::kOk) return s;
+    state_.t = in.t;
+    state_.q = ConfigFrom(o.p_WB, o.quat_WB, q_meas_);
+    state_.v = VelocityFrom(o.quat_WB.conjugate() * o.v_WB, o.w_B, qd_meas_);
+    state_.foot_contact = e.stance;
+  }
+  state_.t = in.t;
+  const core::Status s = data_.Update(state_.q, state_.v);
+  tel_.state = state_;
+  tel_.com = data_.com_position();
+  tel_.foot[0] = data_.FramePose(left_sole_).p;
+  tel_.foot[1] = data_.FramePose(right_sole_).p;
+  return s;
+}
+
+void Controller::Damping(core::JointCommandSet* cmd) const noexcept {
+  for (int a = 0; a < core::kNumActuated; ++a) {
+    auto& j = cmd->joint[static_cast<std::size_t>(a)];
+    j.tau_ff = 0.0;
+    j.q_des = q_meas_(a);
+    j.qd_des = 0.0;
+    j.kp = 0.0;
+    j.kd = p_.damping_kd(a);
+  }
+}
+
+core::Status Controller::Stand(double alpha, const core::ActuatedVector& from, core::JointCommandSet* cmd) noexcept {
+  alpha = alpha < 0.0 ? 0.0 : (alpha > 1.0 ? 1.0 : alpha);
+  const double s = 0.5 - 0.5 * std::cos(M_PI * alpha);  // smooth ramp
+  const core::ActuatedVector posture = from + s * (p_.posture - from);
+  return stand_.Compute(data_, posture, cmd);
+}
+
+void Controller::CommitFoothold(int foot, double t, const Vec3& p_WS) noexcept {
+  // The foot landed where the MPC put it (its x-y tracking is deliberately light, paper Sec. IV-A.2), which may
+  // differ from the planner's contact: record the measured foothold in both sequences so that the planner's
+  // relative-distance bounds apply to the real stance foot from now on.
+  for (core::ContactPlan* plan : {&nominal_, &planned_}) {
+    for (int k = 0; k < plan->count; ++k) {
+      core::Contact& c = plan->contact[static_cast<std::size_t>(k)];
+      if (c.foot == foot && c.t_touchdown <= t + 1e-9 && t < c.t_liftoff) {
+        c.p_WS.head<2>() = p_WS.head<2>();
+        ++plan->seq;
+        break;
+      }
+    }
+  }
+}
+
+mpc::SrbdState Controller::SnapshotState(double t) noexcept {
+  mpc::SrbdState s;
+  s.t = t;
+  s.r = data_.com_position();
+  s.rd = data_.com_velocity();
+  const core::Quat q_WB(state_.q(6), state_.q(3), state_.q(4), state_.q(5));
+  s.quat_WB = q_WB.coeffs();
+  s.w_W = q_WB * state_.v.segment<3>(3);
+  const std::array<int, 2> sole{left_sole_, right_sole_};
+  for (std::size_t f = 0; f < 2; ++f) {
+    s.p_foot[f] = data_.FramePose(sole[f]).p;
+    s.pd_foot[f] = data_.FrameVelocity(sole[f], Vec3::Zero()).head<3>();
+  }
+  return s;
+}
+
+void Controller::FillReference(double t, const core::MpcPlan* plan, wbc::WbcReference* ref) noexcept {
+  const std::array<int, 2> sole{left_sole_, right_sole_};
+  mpc::PlanSample sample;
+  const bool have_plan =
+      plan != nullptr && mpc::InterpolatePlan(*plan, t, mpc::ForceInterpolation::kZeroOrderHold, &sample) ==
+                             core::Status::kOk;
+  const double mass = model_.total_mass();
+  int n_stance = 0;
+  for (int f = 0; f < 2; ++f) {
+    const auto i = static_cast<std::size_t>(f);
+    const mpc::FootReference fr = mpc::EvalFootReference(planned_, f, t);
+    ref->stance[i] = fr.stance;
+    n_stance += fr.stance ? 1 : 0;
+    const Vec3 p_now = data_.FramePose(sole[i]).p;
+    if (prev_stance_[i] && !fr.stance) {
+      liftoff_pos_[i] = p_now;
+      swing_started_[i] = false;
+    }
+    if (!prev_stance_[i] && fr.stance) CommitFoothold(f, t, p_now);
+    prev_stance_[i] = fr.stance;
+    ref->foot_yaw[i] = fr.yaw;
+    if (fr.stance) {
+      ref->foot_pos[i] = p_now;
+      ref->foot_vel[i].setZero();
+      ref->foot_acc[i].setZero();
+      continue;
+    }
+    // Swing: from the liftoff position to the touchdown target between the bracketing contacts.
+    double t0 = t, t1 = t + 0.1;
+    Vec3 target = fr.p;
+    for (int k = 0; k < planned_.count; ++k) {
+      const core::Contact& c = planned_.contact[static_cast<std::size_t>(k)];
+      if (c.foot != f) continue;
+      if (c.t_liftoff <= t) t0 = c.t_liftoff;
+      if (c.t_touchdown > t) {
+        t1 = c.t_touchdown;
+        target = c.p_WS;
+        break;
+      }
+    }
+    if (have_plan && t1 <= plan->t0 + core::kMpcIntervals * plan->dt) {
+      mpc::PlanSample at_touchdown;
+      if (mpc::InterpolatePlan(*plan, t1, mpc::ForceInterpolation::kZeroOrderHold, &at_touchdown) ==
+          core::Status::kOk)
+        target.head<2>() = at_touchdown.p_foot[i].head<2>();
+    }
+    const double s = (t - t0) / (t1 - t0 > 1e-3 ? t1 - t0 : 1e-3);
+    if (!swing_started_[i]) {
+      swing_target_[i] = target;
+      swing_xy_[i].Start(liftoff_pos_[i].head<2>(), target.head<2>(), t0, t1);
+      swing_started_[i] = true;
+    } else if (s < p_.swing_freeze_fraction && ((target.head<2>() - swing_target_[i].head<2>()).norm() > 1e-4 ||
+                                                std::fabs(t1 - swing_xy_[i].touchdown_time()) > 1e-6)) {
+      // The planner or the MPC moved the touchdown: re-plan x-y from the current reference (no jump).
+      swing_target_[i] = target;
+      swing_xy_[i].Retarget(target.head<2>(), t, t1);
+    }
+    const wbc::SwingPoint sp =
+        wbc::EvalSwing(liftoff_pos_[i], swing_target_[i], t0, t1, p_.swing_height_m, p_.swing_sink_m, t);
+    Eigen::Vector2d pxy, vxy, axy;
+    swing_xy_[i].Eval(t, &pxy, &vxy, &axy);
+    ref->foot_pos[i] << pxy, sp.p.z();
+    ref->foot_vel[i] << vxy, sp.v.z();
+    ref->foot_acc[i] << axy, sp.a.z();
+  }
+  ref->posture = p_.posture;
+  if (have_plan) {
+    ref->com_pos = sample.r;
+    ref->com_vel = sample.rd;
+    ref->com_acc = sample.rdd;
+    ref->base_ori = core::Quat(sample.quat_WB(3), sample.quat_WB(0), sample.quat_WB(1), sample.quat_WB(2)).normalized();
+    ref->base_w = sample.w_W;
+    ref->base_wdot.setZero();
+    for (int f = 0; f < 2; ++f) {
+      const auto i = static_cast<std::size_t>(f);
+      ref->force[i].setZero();
+      ref->moment[i].setZero();
+      const Eigen::Matrix3d R = Eigen::AngleAxisd(ref->foot_yaw[i], Vec3::UnitZ()).toRotationMatrix();
+      for (int j = 0; j < core::kMpcPointsPerFoot; ++j) {
+        const auto jj = static_cast<std::size_t>(j);
+        const Vec3& W = sample.force[i][jj];
+        ref->force[i] += W;
+        ref->moment[i] += (R * p_.mpc.point_offset_S[i][jj]).cross(W);
+      }
+    }
+    ref->force_weight_scale = 1.0;
+  } else {
+    // No plan yet: hold the CoM over the support, weight shared by the stance feet.
+    Vec3 mid = Vec3::Zero();
+    for (int f = 0; f < 2; ++f) mid += data_.FramePose(sole[static_cast<std::size_t>(f)]).p;
+    mid /= 2.0;
+    ref->com_pos = Vec3(mid.x(), mid.y(), p_.mpc.com_height);
+    ref->com_vel.setZero();
+    ref->com_acc.setZero();
+    ref->base_ori = core::Quat(Eigen::AngleAxisd(planned_.contact[0].yaw, Vec3::UnitZ()));
+    ref->base_w.setZero();
+    ref->base_wdot.setZero();
+    for (int f = 0; f < 2; ++f) {
+      const auto i = static_cast<std::size_t>(f);
+      ref->force[i] = ref->stance[i] ? Vec3(0, 0, mass * model::kGravity / std::max(1, n_stance)) : Vec3::Zero();
+      ref->moment[i].setZero();
+    }
+    ref->force_weight_scale = 0.3;
+  }
+}
+
+core::Status Controller::Walk(const TickInput& in, core::JointCommandSet* cmd) noexcept {
+  const double t = in.t;
+  tel_.planner_ran = false;
+  tel_.mpc_submitted = false;
+  tel_.planner_us = 0.0;
+  tel_.mpc_call_us = 0.0;
+  // Footstep planner: re-solve periodically while obstacles are around; otherwise the nominal plan stands.
+  if (walking_ && in.obstacles != nullptr && in.obstacles->count > 0) {
+    if (tick_ % static_cast<std::uint64_t>(p_.planner_period_ticks) == 0) {
+      core::ContactPlan out;
+      const auto t0 = std::chrono::steady_clock::now();
+      planner_result_ = planner_.Solve(nominal_, t, *in.obstacles, &out);
+      tel_.planner_us = MicrosSince(t0);
+      tel_.planner_ran = true;
+      tel_.planner_status = planner_result_.status;
+      tel_.planner_safe = planner_result_.safe;
+      tel_.planner_clearance_m = planner_result_.min_clearance_m;
+      tel_.planner_iterations = planner_result_.iterations;
+      if (planner_result_.status != core::Status::kInvalidInput &&
+          planner_result_.status != core::Status::kNotInitialised) {
+        out.seq = planned_.seq + 1;
+        planned_ = out;
+      }
+    }
+  } else if (planned_.seq != nominal_.seq) {
+    planned_ = nominal_;
+  }
+  // MPC snapshot on the node grid.
+  if (t + 1e-9 >= next_mpc_t_) {
+    mpc::MpcInput input;
+    input.state = SnapshotState(t);
+    input.plan = planned_;
+    const auto t0 = std::chrono::steady_clock::now();
+    mpc_->Submit(input);
+    tel_.mpc_call_us = MicrosSince(t0);
+    tel_.mpc_submitted = true;
+    tel_.mpc_solve_ms = mpc_->last_solve_ms();
+    tel_.mpc_iterations = mpc_->last_iterations();
+    // Stay on the grid: after a late snapshot (WALK entered after a grid instant, or a stall) the next one is the
+    // first grid instant after t, so the contact switches stay at node boundaries.
+    next_mpc_t_ += p_.mpc.dt * std::max(1.0, std::ceil((t + 1e-9 - next_mpc_t_) / p_.mpc.dt));
+  }
+  const core::MpcPlan& plan = mpc_->Latest(t);
+  const bool fresh = plan.seq > 0 && t - plan.t0 <= p_.mpc_stale_s;
+  tel_.mpc_seq = plan.seq;
+  tel_.mpc_age_s = plan.seq > 0 ? t - plan.t0 : 0.0;
+
+  wbc::WbcReference ref;
+  FillReference(t, fresh ? &plan : nullptr, &ref);
+  const core::Status st = wbc_.Step(data_, ref, q_meas_, qd_meas_, &wbc_out_);
+  tel_.wbc_status = st;
+  tel_.wbc_iterations = wbc_out_.qp_iterations;
+  tel_.com_ref = ref.com_pos;
+  tel_.stance = ref.stance;
+  tel_.foot_ref = ref.foot_pos;
+  tel_.foot_force = wbc_out_.foot_force;
+  tel_.plan_seq = planned_.seq;
+  if (st == core::Status::kOk) {
+    *cmd = wbc_out_.cmd;
+    last_cmd_ = *cmd;
+    have_last_cmd_ = true;
+  } else if (have_last_cmd_) {
+    *cmd = last_cmd_;  // hold the last good command; the supervisor counts the failures
+  } else {
+    Damping(cmd);
+  }
+  return st;
+}
+
+}  // namespace strider::locomotion

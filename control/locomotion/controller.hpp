@@ -1,0 +1,144 @@
+// SPDX-License-Identifier: MIT
+// The per-tick control pipeline, backend-agnostic: estimator -> footstep planner -> MPC snapshot / newest plan ->
+// reference interpolation -> whole-body QP -> joint impedance command. Also the damping and standing commands.
+#pragma once
+
+#include <array>
+#include <cstdint>
+
+#include "control/core/messages/contact_plan.hpp"
+#include "control/core/messages/joint_io.hpp"
+#include "control/core/messages/mpc_plan.hpp"
+#include "control/core/messages/obstacle.hpp"
+#include "control/core/messages/robot_state.hpp"
+#include "control/core/robot_description.hpp"
+#include "control/estimation/state_estimator.hpp"
+#include "control/footstep/footstep_optimiser.hpp"
+#include "control/footstep/nominal_plan.hpp"
+#include "control/model/robot_model.hpp"
+#include "control/mpc/mpc_config.hpp"
+#include "control/mpc/mpc_input.hpp"
+#include "control/wbc/standing_controller.hpp"
+#include "control/wbc/swing_trajectory.hpp"
+#include "control/wbc/whole_body_controller.hpp"
+#include "control/locomotion/controller_params.hpp"
+#include "control/locomotion/mpc_client.hpp"
+
+namespace strider::locomotion {
+
+/// One tick of measurements.
+struct TickInput {
+  double t = 0.0;
+  const core::JointSample* joints = nullptr;
+  const core::ImuSample* imu = nullptr;
+  const core::ObstacleSet* obstacles = nullptr;
+  const core::RobotState* truth = nullptr;  ///< when set, replaces the estimator (comparison runs only)
+};
+
+/// What the last tick did, for the log and the safety supervisor.
+struct Telemetry {
+  core::RobotState state;  ///< estimated (or ground truth) state used by the controller
+  core::Vec3 com = core::Vec3::Zero();
+  core::Vec3 com_ref = core::Vec3::Zero();
+  std::array<core::Vec3, core::kNumFeet> foot{};
+  std::array<core::Vec3, core::kNumFeet> foot_ref{};
+  std::array<bool, core::kNumFeet> stance{true, true};
+  std::array<core::Vec3, core::kNumFeet> foot_force{};
+  std::uint64_t mpc_seq = 0;
+  double mpc_age_s = 0.0;
+  int wbc_iterations = 0;
+  core::Status wbc_status = core::Status::kNotInitialised;
+  core::Status planner_status = core::Status::kNotInitialised;
+  bool planner_ran = false;
+  bool planner_safe = true;
+  double planner_clearance_m = 0.0;
+  int planner_iterations = 0;
+  bool mpc_submitted = false;
+  std::uint32_t plan_seq = 0;
+  // Wall-clock figures of the last tick (not deterministic).
+  double planner_us = 0.0;    ///< footstep planner solve
+  double mpc_call_us = 0.0;   ///< MpcClient::Submit (lockstep: the whole solve)
+  double mpc_solve_ms = 0.0;  ///< solve time of the snapshot submitted this tick
+  int mpc_iterations = 0;     ///< its Ipopt iterations
+};
+
+class Controller {
+ public:
+  using Planner = footstep::FootstepOptimiser<core::kMaxContacts, core::kMaxObstacles>;
+
+  /// Sizes everything and validates. @throws core::ConfigError naming the parameter. @rt init-only
+  void Init(const core::RobotDescription& desc, const ControllerParams& params, MpcClient* mpc);
+
+  /// Initialises the estimator from the first measurement: the robot stands with both soles on z = 0, the world
+  /// origin is below the midpoint of the soles, x along the heading. @rt init-only
+  core::Status Start(const TickInput& in);
+
+  /// Builds the nominal walk (footsteps from the current stance) to be executed from `walk.start_s`. @rt init-only
+  core::Status SetWalk(const footstep::NominalParams& walk);
+  /// Same, deferred to Start() (the stance is measured there). Validates the parameters now.
+  /// @throws core::ConfigError naming the walk parameter. @rt init-only
+  void ScheduleWalk(const footstep::NominalParams& walk);
+
+  /// Estimation only (every tick, every mode). @rt safe
+  core::Status Estimate(const TickInput& in) noexcept;
+
+  /// kp = 0, kd > 0, tau_ff = 0. @rt safe
+  void Damping(core::JointCommandSet* cmd) const noexcept;
+  /// Standing controller, posture ramped from `from` to the nominal posture by alpha in [0, 1]. @rt safe
+  core::Status Stand(double alpha, const core::ActuatedVector& from, core::JointCommandSet* cmd) noexcept;
+  /// Planner + MPC + WBC. @rt safe
+  core::Status Walk(const TickInput& in, core::JointCommandSet* cmd) noexcept;
+
+  const Telemetry& telemetry() const noexcept { return tel_; }
+  const core::ContactPlan& nominal_plan() const noexcept { return nominal_; }
+  const core::ContactPlan& planned_plan() const noexcept { return planned_; }
+  const footstep::FootstepResult& planner_result() const noexcept { return planner_result_; }
+  const ControllerParams& params() const noexcept { return p_; }
+  const core::ActuatedVector& measured_q() const noexcept { return q_meas_; }
+  /// The robot model (constant after Init). @rt safe
+  const model::RobotModel& model() const noexcept { return model_; }
+  /// Time of the last footstep touchdown of the walk (inf when not walking).
+  double walk_end_s() const noexcept;
+
+ private:
+  core::Status UpdateModelFromState() noexcept;
+  void KinematicInput(const TickInput& in, estimation::EstimatorInput* est_in) noexcept;
+  void FillReference(double t, const core::MpcPlan* plan, wbc::WbcReference* ref) noexcept;
+  mpc::SrbdState SnapshotState(double t) noexcept;
+  void CommitFoothold(int foot, double t, const core::Vec3& p_WS) noexcept;
+
+  ControllerParams p_;
+  MpcClient* mpc_ = nullptr;
+  model::RobotModel model_;
+  model::RobotData kin_{model_};   // the estimator's leg kinematics (base at the origin, at rest)
+  model::RobotData data_{model_};  // the estimated state: standing and whole-body control, MPC snapshots, references
+  wbc::StandingController stand_;
+  wbc::WholeBodyController wbc_;
+  estimation::StateEstimator estimator_;
+  Planner planner_;
+  footstep::FootstepResult planner_result_{};
+  int left_sole_ = -1, right_sole_ = -1, torso_ = -1;
+
+  bool walk_scheduled_ = false;
+  footstep::NominalParams scheduled_walk_{};
+  core::ContactPlan nominal_{};
+  core::ContactPlan planned_{};
+  bool walking_ = false;
+  double next_mpc_t_ = 0.0;
+  std::uint64_t tick_ = 0;
+
+  core::ActuatedVector q_meas_ = core::ActuatedVector::Zero();
+  core::ActuatedVector qd_meas_ = core::ActuatedVector::Zero();
+  core::RobotState state_;
+  std::array<bool, core::kNumFeet> prev_stance_{true, true};
+  std::array<core::Vec3, core::kNumFeet> liftoff_pos_{};
+  std::array<core::Vec3, core::kNumFeet> swing_target_{};
+  std::array<wbc::SwingPathXY, core::kNumFeet> swing_xy_{};  // x-y path, retargeted without jumps
+  std::array<bool, core::kNumFeet> swing_started_{};
+  core::JointCommandSet last_cmd_{};
+  bool have_last_cmd_ = false;
+  wbc::WbcOutput wbc_out_;
+  Telemetry tel_;
+};
+
+}  // namespace strider::locomotion

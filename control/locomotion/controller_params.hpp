@@ -1,0 +1,35 @@
+// SPDX-License-Identifier: MIT
+// Every tunable of the walking pipeline (estimator, planner, MPC, WBC, standing and damping commands) in one struct;
+// the defaults are the tuned values, firmware/loaders/params.hpp fills the model-derived ones and a YAML file
+// overrides them.
+#pragma once
+
+#include "control/core/robot_dims.hpp"
+#include "control/estimation/state_estimator.hpp"
+#include "control/footstep/footstep_optimiser.hpp"
+#include "control/mpc/mpc_config.hpp"
+#include "control/wbc/standing_controller.hpp"
+#include "control/wbc/whole_body_controller.hpp"
+
+namespace strider::locomotion {
+
+/// Every tunable of the pipeline. Defaults are the tuned values; a YAML file overrides them.
+struct ControllerParams {
+  double rate_hz = 1000.0;
+  core::ActuatedVector posture = core::ActuatedVector::Zero();  ///< nominal stance (DESIGN §4), actuated order
+  double stand_ramp_s = 1.0;
+  wbc::StandingConfig stand;
+  core::ActuatedVector damping_kd = core::ActuatedVector::Constant(2.0);
+  wbc::WbcConfig wbc;
+  estimation::EstimatorConfig estimator;
+  mpc::MpcConfig mpc;
+  double mpc_latency_s = 0.02;   ///< lockstep: a plan is visible this long after its snapshot
+  double mpc_stale_s = 0.3;      ///< a plan older than this is stale: hold it, then damp
+  footstep::FootstepConfig planner;
+  int planner_period_ticks = 10; ///< planner re-solve period while obstacles are present
+  double swing_height_m = 0.08;
+  double swing_sink_m = 0.01;    ///< swing reference ends this far below the surface
+  double swing_freeze_fraction = 0.8;  ///< the touchdown target is frozen for the last 20 % of a swing
+};
+
+}  // namespace strider::locomotion

@@ -1,0 +1,215 @@
+// SPDX-License-Identifier: MIT
+#include "firmware/loaders/params.hpp"
+
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+
+#include "control/core/status.hpp"
+#include "control/model/knee_coupling.hpp"
+#include "control/model/robot_model.hpp"
+#include "firmware/loaders/urdf_loader.hpp"
+#include "firmware/loaders/yaml_fields.hpp"
+
+namespace strider::firmware {
+namespace {
+
+// Joint groups by URDF name without the side prefix; both sides share a value. Knee = knee_fe_jd coordinate.
+constexpr std::array<const char*, 13> kGroups = {"hip_ie",      "hip_aa",      "hip_fe",      "knee_fe_jd", "ankle_fe",
+                                                 "ankle_ie",    "shoulder_fe", "shoulder_aa", "shoulder_ie", "elbow_fe",
+                                                 "wrist_ps",    "wrist_pitch", "neck_pitch"};
+
+std::string GroupOf(int actuated) {
+  std::string name(core::kJointNames[static_cast<std::size_t>(core::kActuatedJoint[static_cast<std::size_t>(actuated)])]);
+  if (name.rfind("l_", 0) == 0 || name.rfind("r_", 0) == 0) name = name.substr(2);
+  return name;
+}
+
+// Reads `key: {hip_ie: x, ...}` (a per-group table) into v; groups not given keep their value.
+void ReadGroups(config::YamlMap& m, const std::string& key, double min, double max, const char* unit,
+                core::ActuatedVector* v) {
+  auto sub = m.OptionalMap(key);
+  if (!sub) return;
+  for (const char* g : kGroups) {
+    if (!sub->Has(g)) {
+      sub->Double(g, min, max, unit, 0.0);  // marks the key as known
+      continue;
+    }
+    const double x = sub->Double(g, min, max, unit);
+    for (int a = 0; a < core::kNumActuated; ++a)
+      if (GroupOf(a) == g) (*v)(a) = x;
+  }
+  sub->Finish();
+}
+
+void SetGroup(core::ActuatedVector* v, const std::string& group, double x) {
+  for (int a = 0; a < core::kNumActuated; ++a)
+    if (GroupOf(a) == group) (*v)(a) = x;
+}
+
+}  // namespace
+
+core::ActuatedVector NominalPosture() {
+  core::ActuatedVector q = core::ActuatedVector::Zero();
+  for (int a = 0; a < core::kNumActuated; ++a) {
+    const std::string full(core::kJointNames[static_cast<std::size_t>(core::kActuatedJoint[static_cast<std::size_t>(a)])]);
+    const std::string g = GroupOf(a);
+    const double side = full[0] == 'l' ? 1.0 : -1.0;
+    if (g == "hip_fe" || g == "ankle_fe") q(a) = -0.565;
+    if (g == "knee_fe_jd") q(a) = 0.565;
+    if (g == "shoulder_aa") q(a) = side * 0.523;
+    if (g == "elbow_fe") q(a) = -1.57;
+  }
+  return q;
+}
+
+ControllerParams DefaultParams(const core::RobotDescription& desc) {
+  ControllerParams p;
+  p.posture = NominalPosture();
+  for (int a = 0; a < core::kNumActuated; ++a) {
+    const double effort = desc.joints[static_cast<std::size_t>(core::kActuatedJoint[static_cast<std::size_t>(a)])].effort;
+    p.stand.tau_limit(a) = effort;
+    p.wbc.tau_limit(a) = effort;
+    p.wbc.qd_limit(a) = desc.joints[static_cast<std::size_t>(core::kActuatedJoint[static_cast<std::size_t>(a)])].velocity;
+  }
+  // Standing impedance (knee in jd units: 4x the total-knee-angle gain of the hardware table).
+  const std::array<std::pair<const char*, std::pair<double, double>>, 13> stand_gains = {{
+      {"hip_ie", {200, 3}}, {"hip_aa", {400, 5}}, {"hip_fe", {500, 5}}, {"knee_fe_jd", {800, 8}},
+      {"ankle_fe", {300, 4}}, {"ankle_ie", {150, 2}}, {"shoulder_fe", {100, 2}}, {"shoulder_aa", {100, 2}},
+      {"shoulder_ie", {60, 1.5}}, {"elbow_fe", {60, 1.2}}, {"wrist_ps", {15, 0.5}}, {"wrist_pitch", {10, 0.3}},
+      {"neck_pitch", {15, 0.5}},
+  }};
+  for (const auto& [g, kpkd] : stand_gains) {
+    SetGroup(&p.stand.kp, g, kpkd.first);
+    SetGroup(&p.stand.kd, g, kpkd.second);
+  }
+  // Walking impedance around the WBC's integrated joint trajectory: softer (the feed-forward does the work).
+  p.wbc.kp_stance = 0.3 * p.stand.kp;
+  p.wbc.kd_stance = p.stand.kd;
+  p.wbc.kp_swing = 0.3 * p.stand.kp;
+  p.wbc.kd_swing = p.stand.kd;
+  p.damping_kd = p.stand.kd;
+
+  // Planner: steps at most 0.35 m wide (the optimiser's default, 0.45 m, is DRACO3's reach). Wider steps are
+  // reachable but not balanceable with 0.15 s of double stance; the campaign figures behind 0.35 m are in
+  // control/footstep/footstep_optimiser.hpp ("Constants").
+  p.planner.rd_y_max_m = 0.35;
+
+  // MPC: mass and the locked inertia of the nominal stance, from the model (a temporary one: the parameters are
+  // derived before the controller builds the program's model from the same description).
+  model::RobotModel model;
+  if (model.Init(desc) != core::Status::kOk)
+    throw core::ConfigError("robot model: " + std::string(model.init_error()));
+  model::RobotData m(model);
+  model::ReducedConfigVector qr = model::ReducedConfigVector::Zero();
+  qr(6) = 1.0;
+  qr.tail<core::kNumActuated>() = p.posture;
+  if (m.Update(model::ExpandConfiguration(qr)) != core::Status::kOk)
+    throw core::ConfigError("robot model: cannot evaluate the nominal stance");
+  p.mpc.mass = model.total_mass();
+  p.mpc.inertia_B = m.ComputeLockedInertiaBase();
+  return p;
+}
+
+void ApplyParamsYaml(const std::string& yaml, const std::string& origin, ControllerParams* p) {
+  auto top = config::YamlMap::LoadString(yaml, origin);
+  if (auto c = top.OptionalMap("control")) {
+    p->rate_hz = c->Double("rate_hz", 100.0, 4000.0, "Hz", p->rate_hz);
+    c->Finish();
+  }
+  if (auto s = top.OptionalMap("stand")) {
+    p->stand_ramp_s = s->Double("ramp_s", 0.0, 30.0, "s", p->stand_ramp_s);
+    ReadGroups(*s, "kp", 0.0, 5000.0, "N m/rad", &p->stand.kp);
+    ReadGroups(*s, "kd", 0.01, 200.0, "N m s/rad", &p->stand.kd);
+    s->Finish();
+  }
+  if (auto d = top.OptionalMap("damping")) {
+    ReadGroups(*d, "kd", 0.01, 200.0, "N m s/rad", &p->damping_kd);
+    d->Finish();
+  }
+  if (auto w = top.OptionalMap("wbc")) {
+    auto& c = p->wbc;
+    c.mu = w->Double("mu", 0.05, 2.0, "", c.mu);
+    c.fz_min = w->Double("fz_min_n", 0.0, 100.0, "N", c.fz_min);
+    c.fz_max = w->Double("fz_max_n", 10.0, 5000.0, "N", c.fz_max);
+    c.w_com = w->Double("w_com", 0.0, 1e6, "", c.w_com);
+    c.w_base_ori = w->Double("w_base_ori", 0.0, 1e6, "", c.w_base_ori);
+    c.w_swing_pos = w->Double("w_swing_pos", 0.0, 1e6, "", c.w_swing_pos);
+    c.w_swing_ori = w->Double("w_swing_ori", 0.0, 1e6, "", c.w_swing_ori);
+    c.w_force = w->Double("w_force", 0.0, 1e3, "", c.w_force);
+    c.w_moment = w->Double("w_moment", 0.0, 1e3, "", c.w_moment);
+    c.w_posture = w->Double("w_posture", 0.0, 1e6, "", c.w_posture);
+    c.w_arm_posture = w->Double("w_arm_posture", 0.0, 1e6, "", c.w_arm_posture);
+    c.w_angular_momentum = w->Double("w_angular_momentum", 0.0, 1e6, "", c.w_angular_momentum);
+    c.com.kp = w->Vector3("com_kp", 0.0, 1e4, "1/s^2", c.com.kp);
+    c.com.kd = w->Vector3("com_kd", 0.0, 1e3, "1/s", c.com.kd);
+    c.base_ori.kp = w->Vector3("base_ori_kp", 0.0, 1e4, "1/s^2", c.base_ori.kp);
+    c.base_ori.kd = w->Vector3("base_ori_kd", 0.0, 1e3, "1/s", c.base_ori.kd);
+    c.swing_pos.kp = w->Vector3("swing_kp", 0.0, 1e5, "1/s^2", c.swing_pos.kp);
+    c.swing_pos.kd = w->Vector3("swing_kd", 0.0, 1e4, "1/s", c.swing_pos.kd);
+    c.stance_damping = w->Double("stance_damping", 0.0, 1e3, "1/s", c.stance_damping);
+    ReadGroups(*w, "kp_stance", 0.0, 5000.0, "N m/rad", &c.kp_stance);
+    ReadGroups(*w, "kd_stance", 0.01, 200.0, "N m s/rad", &c.kd_stance);
+    ReadGroups(*w, "kp_swing", 0.0, 5000.0, "N m/rad", &c.kp_swing);
+    ReadGroups(*w, "kd_swing", 0.01, 200.0, "N m s/rad", &c.kd_swing);
+    w->Finish();
+  }
+  if (auto m = top.OptionalMap("mpc")) {
+    p->mpc.com_height = m->Double("com_height_m", 0.4, 1.0, "m", p->mpc.com_height);
+    p->mpc.mu = m->Double("mu", 0.05, 2.0, "", p->mpc.mu);
+    p->mpc_latency_s = m->Double("latency_s", 0.0, 0.075, "s", p->mpc_latency_s);
+    p->mpc_stale_s = m->Double("stale_s", 0.08, 2.0, "s", p->mpc_stale_s);
+    p->mpc.weights.foot_xy = m->Double("w_foot_xy", 0.0, 1e6, "", p->mpc.weights.foot_xy);
+    p->mpc.weights.foot_z = m->Double("w_foot_z", 0.0, 1e6, "", p->mpc.weights.foot_z);
+    p->mpc.weights.com_height = m->Double("w_com_height", 0.0, 1e7, "", p->mpc.weights.com_height);
+    p->mpc.solver.max_iter_warm = m->Int("max_iter_warm", 1, 100, p->mpc.solver.max_iter_warm);
+    p->mpc.foothold_box_m = m->Double("foothold_box_m", -1.0, 2.0, "m", p->mpc.foothold_box_m);
+    p->mpc.foothold_box_min_m = m->Double("foothold_box_min_m", 0.0, 2.0, "m", p->mpc.foothold_box_min_m);
+    p->mpc.foothold_reach_mps = m->Double("foothold_reach_mps", 0.0, 10.0, "m/s", p->mpc.foothold_reach_mps);
+    m->Finish();
+  }
+  if (auto f = top.OptionalMap("planner")) {
+    p->planner_period_ticks = f->Int("period_ticks", 1, 1000, p->planner_period_ticks);
+    p->planner.d_th_m = f->Double("d_th_m", 0.0, 1.0, "m", p->planner.d_th_m);
+    p->planner.whole_body = f->Bool("whole_body", p->planner.whole_body);
+    p->planner.predict_motion = f->Bool("predict_motion", p->planner.predict_motion);
+    p->planner.side_choice = f->Bool("side_choice", p->planner.side_choice);
+    p->planner.max_iterations = f->Int("max_iterations", 1, 1000, p->planner.max_iterations);
+    // Relative-distance bounds (eq. 4-5), in the frame of the previous contact; |y| for the mirrored side.
+    p->planner.rd_x_min_m = f->Double("rd_x_min_m", -0.5, 0.0, "m", p->planner.rd_x_min_m);
+    p->planner.rd_x_max_m = f->Double("rd_x_max_m", 0.05, 0.6, "m", p->planner.rd_x_max_m);
+    p->planner.rd_y_min_m = f->Double("rd_y_min_m", 0.05, 0.3, "m", p->planner.rd_y_min_m);
+    p->planner.rd_y_max_m = f->Double("rd_y_max_m", 0.15, 0.6, "m", p->planner.rd_y_max_m);
+    if (p->planner.rd_y_max_m < p->planner.rd_y_min_m + 0.05) {
+      char what[96];
+      std::snprintf(what, sizeof what, "= %g must be at least rd_y_min_m + 0.05 m (%g m)", p->planner.rd_y_max_m,
+                    p->planner.rd_y_min_m + 0.05);
+      f->Fail("rd_y_max_m", what);
+    }
+    f->Finish();
+  }
+  if (auto g = top.OptionalMap("gait")) {
+    p->swing_height_m = g->Double("swing_height_m", 0.0, 0.3, "m", p->swing_height_m);
+    p->swing_sink_m = g->Double("swing_sink_m", 0.0, 0.05, "m", p->swing_sink_m);
+    g->Finish();
+  }
+  top.Finish();
+}
+
+void ApplyParamsFile(const std::string& path, ControllerParams* params) {
+  std::ifstream in(path);
+  if (!in) throw core::ConfigError("--config: cannot open '" + path + "'");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  ApplyParamsYaml(ss.str(), path, params);
+}
+
+RobotSetup LoadRobotSetup(const std::string& model_file, const std::string& params_file) {
+  RobotSetup s;
+  s.desc = config::LoadUrdf(model_file);
+  s.params = DefaultParams(s.desc);
+  if (!params_file.empty()) ApplyParamsFile(params_file, &s.params);
+  return s;
+}
+
+}  // namespace strider::firmware

@@ -1,0 +1,143 @@
+// SPDX-License-Identifier: MIT
+#include "firmware/loaders/scenario.hpp"
+
+#include <fstream>
+#include <iomanip>
+#include <sstream>
+
+#include "control/core/status.hpp"
+#include "firmware/loaders/data_dir.hpp"
+#include "firmware/loaders/yaml_fields.hpp"
+
+namespace strider::firmware {
+namespace {
+
+using config::YamlMap;
+
+Scenario Read(YamlMap& top) {
+  Scenario s;
+  s.name = top.String("name");
+  if (s.name.empty()) throw core::ConfigError(top.Where("name") + " must not be empty");
+  s.duration_s = top.Double("duration_s", 0.1, 600.0, "s");
+  if (auto w = top.OptionalMap("walk")) {
+    s.walk.enabled = true;
+    s.walk.steps = w->Int("steps", 1, core::kMaxContacts - 2);
+    s.walk.step_length_m = w->Double("step_length_m", -0.3, 0.4, "m");
+    s.walk.step_width_m = w->Double("step_width_m", 0.12, 0.45, "m");
+    s.walk.step_time_s = w->Double("step_time_s", 0.45, 2.0, "s");
+    s.walk.start_s = w->Double("start_s", 0.0, 600.0, "s");
+    s.walk.heading_rad = w->Double("heading_rad", -3.1416, 3.1416, "rad", 0.0);
+    w->Finish();
+    if (s.walk.start_s >= s.duration_s)
+      throw core::ConfigError(w->Where("start_s") + " = " + std::to_string(s.walk.start_s) +
+                              " must be before duration_s (" + std::to_string(s.duration_s) + ")");
+  }
+  for (auto& p : top.Maps("pushes")) {
+    PushSpec push;
+    push.at_s = p.Double("at_s", 0.0, s.duration_s, "s");
+    push.force_n = p.Vector3("force_n", -2000.0, 2000.0, "N");
+    push.duration_s = p.Double("duration_s", 0.001, 5.0, "s", 0.1);
+    p.Finish();
+    s.pushes.push_back(push);
+  }
+  const auto obstacles = top.Maps("obstacles");
+  if (obstacles.size() > static_cast<std::size_t>(core::kMaxObstacles))
+    throw core::ConfigError(top.Where("obstacles") + " has " + std::to_string(obstacles.size()) +
+                            " entries; at most " + std::to_string(core::kMaxObstacles) + " are supported");
+  for (auto o : obstacles) {
+    ObstacleSpec ob;
+    const std::string shape = o.Choice("shape", {"sphere", "cylinder", "box"});
+    if (shape == "sphere") {
+      ob.shape = core::ShapeType::kSphere;
+      ob.size = core::Vec3(o.Double("radius_m", 0.01, 2.0, "m"), 0, 0);
+    } else if (shape == "cylinder") {
+      ob.shape = core::ShapeType::kCylinder;
+      ob.size = core::Vec3(o.Double("radius_m", 0.01, 2.0, "m"), o.Double("height_m", 0.01, 3.0, "m"), 0);
+    } else {
+      ob.shape = core::ShapeType::kBox;
+      ob.size = o.Vector3("half_extents_m", 0.01, 2.0, "m");
+    }
+    ob.start_xyz = o.Vector3("start_xyz", -100.0, 100.0, "m");
+    ob.stop_xyz = o.Vector3("stop_xyz", -100.0, 100.0, "m", ob.start_xyz);
+    ob.move_start_s = o.Double("move_start_s", 0.0, 600.0, "s", 0.0);
+    ob.move_duration_s = o.Double("move_duration_s", 0.0, 600.0, "s", 0.0);
+    o.Finish();
+    s.obstacles.push_back(ob);
+  }
+  if (top.Has("goal_x_m")) s.goal_x_m = top.Double("goal_x_m", -100.0, 100.0, "m");
+  else top.Double("goal_x_m", -100.0, 100.0, "m", 0.0);  // marks the key as known
+  top.Finish();
+  return s;
+}
+
+}  // namespace
+
+std::string BuiltinScenarioDir() { return config::DataDir() + "/scenarios"; }
+
+Scenario ParseScenario(const std::string& yaml, const std::string& origin) {
+  YamlMap top = YamlMap::LoadString(yaml, origin);
+  Scenario s = Read(top);
+  s.source = origin;
+  return s;
+}
+
+Scenario LoadScenario(const std::string& name_or_path) {
+  const bool is_name = name_or_path.find('/') == std::string::npos &&
+                       name_or_path.find(".yaml") == std::string::npos;
+  const std::string path = is_name ? BuiltinScenarioDir() + "/" + name_or_path + ".yaml" : name_or_path;
+  std::ifstream in(path);
+  if (!in) {
+    if (is_name)
+      throw core::ConfigError("--scenario: no built-in scenario '" + name_or_path +
+                              "' (built-ins: stand, walk, push, obstacle; or give a file path)");
+    throw core::ConfigError("--scenario: cannot open '" + path + "'");
+  }
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ParseScenario(ss.str(), path);
+}
+
+std::string ScenarioToYaml(const Scenario& s) {
+  std::ostringstream o;
+  o << std::setprecision(17);
+  auto v3 = [&o](const core::Vec3& v) { o << "[" << v.x() << ", " << v.y() << ", " << v.z() << "]"; };
+  o << "name: " << s.name << "\n";
+  o << "duration_s: " << s.duration_s << "\n";
+  if (s.walk.enabled) {
+    o << "walk: {steps: " << s.walk.steps << ", step_length_m: " << s.walk.step_length_m
+      << ", step_width_m: " << s.walk.step_width_m << ", step_time_s: " << s.walk.step_time_s
+      << ", start_s: " << s.walk.start_s << ", heading_rad: " << s.walk.heading_rad << "}\n";
+  }
+  if (!s.pushes.empty()) {
+    o << "pushes:\n";
+    for (const auto& p : s.pushes) {
+      o << "  - {at_s: " << p.at_s << ", force_n: ";
+      v3(p.force_n);
+      o << ", duration_s: " << p.duration_s << "}\n";
+    }
+  }
+  if (!s.obstacles.empty()) {
+    o << "obstacles:\n";
+    for (const auto& ob : s.obstacles) {
+      switch (ob.shape) {
+        case core::ShapeType::kSphere: o << "  - {shape: sphere, radius_m: " << ob.size.x(); break;
+        case core::ShapeType::kCylinder:
+          o << "  - {shape: cylinder, radius_m: " << ob.size.x() << ", height_m: " << ob.size.y();
+          break;
+        case core::ShapeType::kBox:
+          o << "  - {shape: box, half_extents_m: ";
+          v3(ob.size);
+          break;
+      }
+      o << ", start_xyz: ";
+      v3(ob.start_xyz);
+      o << ", stop_xyz: ";
+      v3(ob.stop_xyz);
+      o << ", move_start_s: " << ob.move_start_s << ", move_duration_s: " << ob.move_duration_s << "}\n";
+    }
+  }
+  if (s.goal_x_m) o << "goal_x_m: " << *s.goal_x_m << "\n";
+  return o.str();
+}
+
+}  // namespace strider::firmware

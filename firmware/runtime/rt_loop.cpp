@@ -1,0 +1,245 @@
+// SPDX-License-Identifier: MIT
+#include "firmware/runtime/rt_loop.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include "firmware/alloc_counter/alloc_counter.hpp"
+
+namespace strider::firmware {
+namespace {
+
+double NowUs() noexcept {
+  using namespace std::chrono;
+  return static_cast<double>(duration_cast<nanoseconds>(steady_clock::now().time_since_epoch()).count()) * 1e-3;
+}
+
+double Tilt(const core::ConfigVector& q) noexcept {
+  const core::Quat qb(q(6), q(3), q(4), q(5));
+  const double c = (qb.normalized() * core::Vec3::UnitZ()).z();
+  return std::acos(c > 1.0 ? 1.0 : (c < -1.0 ? -1.0 : c));
+}
+
+}  // namespace
+
+const char* ToString(Mode m) noexcept {
+  switch (m) {
+    case Mode::kInit: return "init";
+    case Mode::kDamping: return "damping";
+    case Mode::kStand: return "stand";
+    case Mode::kWalk: return "walk";
+  }
+  return "unknown";
+}
+
+RtLoop::RtLoop(hal::Hal hal, locomotion::Controller& controller, const core::RobotDescription& desc, const LoopConfig& config,
+               LogSink* log, TickObserver* observer)
+    : hal_(hal), ctl_(controller), cfg_(config), log_(log), observer_(observer) {
+  supervisor_.Init(config.safety, desc);
+  walk_.store(config.walk_after_stand);
+}
+
+// ---- The phases of one tick ----------------------------------------------------------------------------------
+
+core::Status RtLoop::ReadHal(std::uint64_t cycle, TickIo* io) noexcept {
+  io->joints_status = hal_.joints.Read(&joints_);
+  io->imu_status = hal_.imu.Read(&imu_);
+  (void)hal_.obstacles.Read(&obstacles_);  // kWouldBlock keeps the previous set
+  if (observer_ != nullptr) observer_->OnHalRead(cycle, &supervisor_.mutable_faults());
+  return io->joints_status != core::Status::kOk ? io->joints_status : io->imu_status;
+}
+
+void RtLoop::Start() {
+  // INIT: the HAL must answer with sane values before anything is commanded.
+  TickIo io;
+  const core::Status read = ReadHal(0, &io);
+  const locomotion::TickInput in{0.0, &joints_, &imu_, &obstacles_, observer_ ? observer_->Truth() : nullptr};
+  safety::SupervisorInput sin;
+  sin.joints = &joints_;
+  sin.hal_read_ok = read == core::Status::kOk;
+  sin.hal_error_code = static_cast<int>(read);
+  ctl_.Damping(&cmd_);
+  supervisor_.Check(sin, cmd_);
+  if (!supervisor_.faults().any() && ctl_.Start(in) != core::Status::kOk)
+    supervisor_.mutable_faults().Latch(core::FaultId::kNonFiniteState, 0, -1, 0.0);
+  mode_ = Mode::kDamping;
+  mode_t0_ = 0.0;
+}
+
+void RtLoop::Update(std::uint64_t cycle, double t, TickIo* io) noexcept {
+  const locomotion::TickInput in{t, &joints_, &imu_, &obstacles_, observer_ ? observer_->Truth() : nullptr};
+  const double est_start = NowUs();
+  io->estimator_status = ctl_.Estimate(in);
+  io->wbc_us = NowUs() - est_start;
+
+  if (estop_.load(std::memory_order_relaxed))
+    supervisor_.mutable_faults().Latch(core::FaultId::kEstop, cycle, -1, 1.0);
+  // Mode machine.
+  if (supervisor_.faults().any()) mode_ = Mode::kDamping;
+  switch (mode_) {
+    case Mode::kInit:
+    case Mode::kDamping:
+      ctl_.Damping(&cmd_);
+      if (!supervisor_.faults().any() && t - mode_t0_ >= cfg_.damping_s) {
+        mode_ = Mode::kStand;
+        mode_t0_ = t;
+        ramp_from_ = ctl_.measured_q();
+      }
+      break;
+    case Mode::kStand: {
+      const double alpha = cfg_.stand_ramp_s > 0.0 ? (t - mode_t0_) / cfg_.stand_ramp_s : 1.0;
+      if (ctl_.Stand(alpha, ramp_from_, &cmd_) != core::Status::kOk) ctl_.Damping(&cmd_);
+      if (alpha >= 1.0 && walk_.load(std::memory_order_relaxed) && !stop_.load(std::memory_order_relaxed)) {
+        mode_ = Mode::kWalk;
+        mode_t0_ = t;
+      }
+      break;
+    }
+    case Mode::kWalk: {
+      const double w0 = NowUs();
+      const core::Status sw = ctl_.Walk(in, &cmd_);
+      const locomotion::Telemetry& tel = ctl_.telemetry();
+      io->wbc_us += NowUs() - w0 - tel.mpc_call_us - tel.planner_us;
+      if (tel.planner_ran) stats_.planner_us.Add(tel.planner_us);
+      if (sw != core::Status::kOk) ++stats_.wbc_failures;
+      io->plan_required = true;
+      if (stop_.load(std::memory_order_relaxed)) {
+        stop_.store(false);
+        walk_.store(false);
+        mode_ = Mode::kStand;
+        mode_t0_ = t;
+        ramp_from_ = ctl_.measured_q();
+      }
+      break;
+    }
+  }
+  stats_.wbc_us.Add(io->wbc_us);
+}
+
+void RtLoop::SuperviseAndWrite(std::uint64_t cycle, double t, const TickIo& io) noexcept {
+  // Safety: measurements, the command, plan age, loop health, fall.
+  const locomotion::Telemetry& tel = ctl_.telemetry();
+  const core::Status se = io.estimator_status;
+  safety::SupervisorInput sin;
+  sin.cycle = cycle;
+  sin.joints = &joints_;
+  sin.hal_read_ok = io.joints_status == core::Status::kOk && io.imu_status == core::Status::kOk &&
+                    se != core::Status::kInvalidInput;
+  sin.hal_error_code = static_cast<int>(
+      io.joints_status != core::Status::kOk ? io.joints_status : (io.imu_status != core::Status::kOk ? io.imu_status : se));
+  sin.plan_required = io.plan_required;
+  sin.plan_age_s = tel.mpc_seq > 0 ? tel.mpc_age_s : (t - mode_t0_);
+  sin.consecutive_overruns = consecutive_overruns_;
+  sin.base_height_m = tel.state.q(2);
+  sin.tilt_rad = Tilt(tel.state.q);
+  const bool had_fault = supervisor_.faults().any();
+  if (supervisor_.Check(sin, cmd_) && !had_fault) {
+    mode_ = Mode::kDamping;
+    mode_t0_ = t;
+    ctl_.Damping(&cmd_);
+  }
+  supervisor_.Sanitise(joints_, ctl_.params().damping_kd, &cmd_);
+  cmd_.cycle = cycle;
+  (void)hal_.joints.Write(cmd_);
+}
+
+void RtLoop::Record(std::uint64_t cycle, double t, const TickIo& io, double tick_start_us) noexcept {
+  const locomotion::Telemetry& tel = ctl_.telemetry();
+  LogRecord rec;
+  rec.t = t;
+  rec.cycle = cycle;
+  rec.mode = static_cast<std::uint8_t>(mode_);
+  rec.faults = supervisor_.faults().mask();
+  rec.est_base = tel.state.q.head<3>();
+  const core::Quat qb(tel.state.q(6), tel.state.q(3), tel.state.q(4), tel.state.q(5));
+  // Z-Y-X (yaw, pitch, roll) in the usual ranges (|roll|, |yaw| <= pi, |pitch| <= pi/2); Eigen's eulerAngles()
+  // puts its first angle in [0, pi] and so flips all three near yaw = 0.
+  const core::Mat3 R = qb.toRotationMatrix();
+  rec.rpy = core::Vec3(std::atan2(R(2, 1), R(2, 2)), std::asin(std::clamp(-R(2, 0), -1.0, 1.0)),
+                       std::atan2(R(1, 0), R(0, 0)));
+  rec.com = tel.com;
+  rec.com_ref = tel.com_ref;
+  for (std::size_t f = 0; f < 2; ++f) {
+    rec.foot[f] = tel.foot[f];
+    rec.stance[f] = tel.stance[f] ? 1 : 0;
+    rec.foot_ref[f] = tel.foot_ref[f];
+    rec.fz[f] = tel.foot_force[f].z();
+  }
+  rec.mpc_seq = tel.mpc_seq;
+  rec.mpc_age = tel.mpc_age_s;
+  rec.plan_seq = tel.plan_seq;
+  rec.mpc_solved = tel.mpc_submitted ? 1 : 0;
+  rec.mpc_solve_ms = tel.mpc_submitted ? tel.mpc_solve_ms : 0.0;
+  rec.mpc_iterations = tel.mpc_submitted ? tel.mpc_iterations : 0;
+  rec.planner_ran = tel.planner_ran ? 1 : 0;
+  rec.planner_us = tel.planner_ran ? tel.planner_us : 0.0;
+  rec.planner_iterations = tel.planner_iterations;
+  rec.planner_clearance = std::isfinite(tel.planner_clearance_m) ? tel.planner_clearance_m : -1.0;
+  rec.planner_safe = tel.planner_safe ? 1 : 0;
+  rec.wbc_us = io.wbc_us;
+  rec.wbc_iterations = tel.wbc_iterations;
+  rec.wbc_status = static_cast<int>(tel.wbc_status);
+  if (observer_ != nullptr) observer_->OnTick(cycle, t, mode_, &rec);
+  rec.tick_us = NowUs() - tick_start_us;
+  stats_.tick_us.Add(rec.tick_us);
+  if (log_ != nullptr) {
+    log_->Push(rec);
+    if (cfg_.lockstep && (cycle % 256) == 0) {
+      const ScopedAllocPause pause;  // stands in for the log worker thread
+      log_->Drain();
+    }
+  }
+}
+
+std::uint64_t RtLoop::WaitForNextPeriod(std::uint64_t cycle) noexcept {
+  // Next absolute deadline; overrun policy: skip missed periods, stay on the grid.
+  deadline_ns_ += period_ns_;
+  const std::int64_t now = hal_.clock.now_ns();
+  if (now > deadline_ns_) {
+    ++stats_.overruns;
+    ++consecutive_overruns_;
+    const std::int64_t missed = (now - deadline_ns_) / period_ns_ + 1;
+    stats_.skipped_periods += static_cast<std::uint64_t>(missed);
+    deadline_ns_ += missed * period_ns_;
+    cycle += static_cast<std::uint64_t>(missed);
+  } else {
+    consecutive_overruns_ = 0;
+  }
+  if (consecutive_overruns_ > stats_.max_consecutive_overruns) stats_.max_consecutive_overruns = consecutive_overruns_;
+  {
+    const ScopedAllocPause pause;  // lockstep: the simulated physics runs here
+    hal_.clock.SleepUntil(deadline_ns_);
+  }
+  if (!cfg_.lockstep) stats_.period_error_us.Add(static_cast<double>(hal_.clock.now_ns() - deadline_ns_) * 1e-3);
+  return cycle;
+}
+
+// ---- The loop ------------------------------------------------------------------------------------------------
+
+int RtLoop::Run() {
+  period_ns_ = static_cast<std::int64_t>(std::llround(1e9 / cfg_.rate_hz));
+  t0_ns_ = hal_.clock.now_ns();
+  deadline_ns_ = t0_ns_;
+  consecutive_overruns_ = 0;
+  Start();
+
+  AllocCounter::Begin();  // start-up is over: from here the loop's own code must not allocate
+  for (std::uint64_t cycle = 0;; ++cycle) {
+    const double tick_start_us = NowUs();
+    const double t = static_cast<double>(deadline_ns_ - t0_ns_) * 1e-9;
+    TickIo io;
+    (void)ReadHal(cycle, &io);       // joints, IMU, obstacles; the backend's own faults
+    Update(cycle, t, &io);           // estimator, mode machine, the mode's command
+    SuperviseAndWrite(cycle, t, io); // safety checks on measurements and command, then the HAL write
+    Record(cycle, t, io, tick_start_us);
+    stats_.cycles = cycle + 1;
+    if (exit_.load(std::memory_order_relaxed) || t + 0.5 / cfg_.rate_hz >= cfg_.duration_s) break;
+    cycle = WaitForNextPeriod(cycle);
+  }
+  stats_.rt_heap_allocations = AllocCounter::End();
+  if (log_ != nullptr) log_->Drain();
+  return supervisor_.faults().any() ? 1 : 0;
+}
+
+}  // namespace strider::firmware

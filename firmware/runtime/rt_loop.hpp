@@ -1,0 +1,125 @@
+// SPDX-License-Identifier: MIT
+// The RT loop: HAL read -> estimator -> mode machine (INIT -> DAMPING -> STAND -> WALK; stop, e-stop, any latched
+// fault -> DAMPING) -> safety supervisor -> HAL write -> log record -> sleep to the next absolute deadline.
+// The same code runs in lockstep simulation (the clock is the simulator's) and in real time.
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <limits>
+
+#include "control/core/fault.hpp"
+#include "control/safety/safety_supervisor.hpp"
+#include "control/locomotion/controller.hpp"
+#include "firmware/runtime/log_sink.hpp"
+#include "firmware/runtime/timing_stats.hpp"
+#include "hal/joint_bus.hpp"
+
+namespace strider::firmware {
+
+enum class Mode : std::uint8_t { kInit = 0, kDamping = 1, kStand = 2, kWalk = 3 };
+const char* ToString(Mode m) noexcept;
+
+struct LoopConfig {
+  double rate_hz = 1000.0;
+  double duration_s = std::numeric_limits<double>::infinity();  ///< loop time after which Run() returns
+  double damping_s = 0.05;       ///< initial damping before the stand ramp
+  double stand_ramp_s = 1.0;     ///< posture ramp to the nominal stance
+  bool walk_after_stand = false; ///< enter WALK (MPC + WBC) when the ramp completes
+  bool lockstep = true;          ///< drain the log synchronously (deterministic, no drops)
+  safety::SafetyConfig safety;
+};
+
+/// Per-tick hook of the composition root (the simulator fills ground truth into the record; tests inspect).
+class TickObserver {
+ public:
+  virtual ~TickObserver() = default;
+  /// Called after the command was written, before the record is logged. @rt safe in real time
+  virtual void OnTick(std::uint64_t cycle, double t, Mode mode, LogRecord* record) noexcept = 0;
+  /// The controller's truth override for this tick (nullptr: use the estimator).
+  virtual const core::RobotState* Truth() noexcept { return nullptr; }
+  /// Called right after the HAL reads of INIT and of every tick, before the mode machine: the composition root
+  /// latches faults only its backend can see (CAN bus-off, error-passive) into the supervisor's set. @rt safe
+  virtual void OnHalRead(std::uint64_t cycle, core::FaultSet* faults) noexcept {
+    (void)cycle;
+    (void)faults;
+  }
+};
+
+struct LoopStats {
+  std::uint64_t cycles = 0;
+  std::uint64_t overruns = 0;           ///< deadlines missed (real time)
+  std::uint64_t skipped_periods = 0;    ///< periods skipped by the overrun policy
+  int max_consecutive_overruns = 0;
+  std::uint64_t rt_heap_allocations = 0;  ///< allocations in the loop's own code after start-up
+  std::uint64_t wbc_failures = 0;
+  TimingStats tick_us;     ///< whole tick compute time [us] (wall clock)
+  TimingStats wbc_us;      ///< estimator + WBC (dynamics + QP) [us]
+  TimingStats planner_us;  ///< footstep planner solves [us]
+  TimingStats period_error_us;  ///< |actual wake-up - deadline| [us] (real time)
+};
+
+class RtLoop {
+ public:
+  RtLoop(hal::Hal hal, locomotion::Controller& controller, const core::RobotDescription& desc, const LoopConfig& config,
+         LogSink* log, TickObserver* observer);
+
+  /// Runs until duration_s or a stop; returns 0, or 1 when a fault is latched (faults() names it).
+  /// Overrun policy: when a tick ends past its deadline the loop does not try to catch up; it skips the missed
+  /// periods and resumes on the original period grid (counted in overruns / skipped_periods). @rt safe loop body
+  int Run();
+
+  void RequestStop() noexcept { stop_.store(true); }        ///< WALK -> STAND (thread-safe)
+  void RequestEstop() noexcept { estop_.store(true); }      ///< latches kEstop -> DAMPING (thread-safe)
+  void RequestWalk() noexcept { walk_.store(true); }        ///< STAND -> WALK when the ramp is done
+  void RequestExit() noexcept { exit_.store(true); }        ///< Run() returns after this tick
+
+  const LoopStats& stats() const noexcept { return stats_; }
+  const core::FaultSet& faults() const noexcept { return supervisor_.faults(); }
+  Mode mode() const noexcept { return mode_; }
+
+ private:
+  /// What the phases of one tick hand each other.
+  struct TickIo {
+    core::Status joints_status = core::Status::kOk;
+    core::Status imu_status = core::Status::kOk;
+    core::Status estimator_status = core::Status::kOk;
+    double wbc_us = 0.0;         ///< estimator + WBC compute of this tick [us] (wall clock)
+    bool plan_required = false;  ///< the mode needs a fresh MPC plan (WALK)
+  };
+  /// HAL reads into the loop's buffers; returns the first read error (kOk). @rt safe
+  core::Status ReadHal(std::uint64_t cycle, TickIo* io) noexcept;
+  /// INIT: first read, damping command, the controller's start from the first measurement. @rt init-only
+  void Start();
+  /// Estimator, mode machine and the mode's command. @rt safe
+  void Update(std::uint64_t cycle, double t, TickIo* io) noexcept;
+  /// Safety supervisor on measurements, command, plan age, loop health and fall; then the HAL write. @rt safe
+  void SuperviseAndWrite(std::uint64_t cycle, double t, const TickIo& io) noexcept;
+  /// The tick's log record, the observer, the tick statistics. @rt safe
+  void Record(std::uint64_t cycle, double t, const TickIo& io, double tick_start_us) noexcept;
+  /// Sleeps to the next absolute deadline; an overrun skips the missed periods (returns the advanced cycle). @rt safe
+  std::uint64_t WaitForNextPeriod(std::uint64_t cycle) noexcept;
+
+  hal::Hal hal_;
+  locomotion::Controller& ctl_;
+  LoopConfig cfg_;
+  LogSink* log_;
+  TickObserver* observer_;
+  safety::SafetySupervisor supervisor_;
+  Mode mode_ = Mode::kInit;
+  double mode_t0_ = 0.0;
+  core::ActuatedVector ramp_from_ = core::ActuatedVector::Zero();
+  std::atomic<bool> stop_{false}, estop_{false}, walk_{false}, exit_{false};
+  LoopStats stats_;
+  // Buffers and timing of the running loop.
+  core::JointSample joints_;
+  core::ImuSample imu_;
+  core::ObstacleSet obstacles_;
+  core::JointCommandSet cmd_;
+  std::int64_t period_ns_ = 0;
+  std::int64_t t0_ns_ = 0;
+  std::int64_t deadline_ns_ = 0;
+  int consecutive_overruns_ = 0;
+};
+
+}  // namespace strider::firmware

@@ -1,0 +1,67 @@
+// SPDX-License-Identifier: MIT
+// Controller parameter overrides (--config): values land in the parameters, everything else keeps its default, and
+// bad input (unknown keys, out-of-range values, inconsistent bounds) is an error naming the field.
+#include "firmware/loaders/params.hpp"
+
+#include <gtest/gtest.h>
+
+#include <string>
+
+#include "control/core/status.hpp"
+#include "tests/support/draco3_model.hpp"
+
+namespace strider::firmware {
+namespace {
+
+std::string ErrorOf(const std::string& yaml) {
+  ControllerParams p = DefaultParams(test::Draco3());
+  try {
+    ApplyParamsYaml(yaml, "p.yaml", &p);
+  } catch (const core::ConfigError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(ParamsTest, OverridesApplyAndTheRestKeepsItsDefault) {
+  const ControllerParams def = DefaultParams(test::Draco3());
+  ControllerParams p = def;
+  ApplyParamsYaml("control: {rate_hz: 800}\nmpc: {max_iter_warm: 50, mu: 0.6}\n"
+                  "planner: {rd_y_max_m: 0.35, whole_body: false}\nwbc: {com_kp: [10, 20, 30]}\n",
+                  "p.yaml", &p);
+  EXPECT_DOUBLE_EQ(p.rate_hz, 800.0);
+  EXPECT_EQ(p.mpc.solver.max_iter_warm, 50);
+  EXPECT_DOUBLE_EQ(p.mpc.mu, 0.6);
+  EXPECT_DOUBLE_EQ(p.planner.rd_y_max_m, 0.35);
+  EXPECT_FALSE(p.planner.whole_body);
+  EXPECT_DOUBLE_EQ(p.wbc.com.kp.y(), 20.0);
+  // Untouched fields of the same sections.
+  EXPECT_DOUBLE_EQ(p.planner.rd_y_min_m, def.planner.rd_y_min_m);
+  EXPECT_DOUBLE_EQ(p.planner.d_th_m, def.planner.d_th_m);
+  EXPECT_DOUBLE_EQ(p.mpc.com_height, def.mpc.com_height);
+  EXPECT_DOUBLE_EQ(p.wbc.mu, def.wbc.mu);
+  EXPECT_EQ(ErrorOf(""), "p.yaml: the document must be a mapping of key: value");
+}
+
+TEST(ParamsTest, BadInputNamesTheFieldAndTheAllowedRange) {
+  const auto unknown = ErrorOf("planner: {rd_z_max_m: 0.3}\n");
+  EXPECT_NE(unknown.find("p.yaml: planner.rd_z_max_m: unknown key"), std::string::npos) << unknown;
+  const auto range = ErrorOf("planner: {rd_y_max_m: 0.9}\n");
+  EXPECT_NE(range.find("planner.rd_y_max_m = 0.9 is out of range [0.15, 0.6] m"), std::string::npos) << range;
+  const auto cross = ErrorOf("planner: {rd_y_min_m: 0.2, rd_y_max_m: 0.2}\n");
+  EXPECT_NE(cross.find("planner.rd_y_max_m"), std::string::npos) << cross;
+  EXPECT_NE(cross.find("at least rd_y_min_m + 0.05 m"), std::string::npos) << cross;
+  const auto type = ErrorOf("mpc: {max_iter_warm: many}\n");
+  EXPECT_NE(type.find("mpc.max_iter_warm must be an integer in [1, 100]"), std::string::npos) << type;
+  const auto section = ErrorOf("mcp: {mu: 0.5}\n");
+  EXPECT_NE(section.find("mcp: unknown key"), std::string::npos) << section;
+  EXPECT_THROW(
+      {
+        ControllerParams p = DefaultParams(test::Draco3());
+        ApplyParamsFile("/nonexistent/params.yaml", &p);
+      },
+      core::ConfigError);
+}
+
+}  // namespace
+}  // namespace strider::firmware
