@@ -1,0 +1,313 @@
+// SPDX-License-Identifier: MIT
+// The viewer page: loads a replay (/api/replay), a campaign table (/api/campaign) or a live stream (/ws) and draws it.
+import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
+import { StriderScene } from './scene.js';
+import { PlotsOf, Plot } from './plots.js';
+import { LinkHealth } from './link_health.js';
+
+const $ = (id) => document.getElementById(id);
+const LAYERS = [['robot', 'robot'], ['nominal', 'nominal steps'], ['planned', 'planned'], ['actual', 'actual'],
+  ['com', 'CoM + ref'], ['forces', 'forces'], ['obstacles', 'obstacles'], ['prediction', 'prediction']];
+const LIVE_BUFFER_S = 20;     // frames kept for the plots of a live stream
+const VELOCITY_WINDOW_S = 0.1;  // obstacle velocity for the predicted path: backward difference over this
+const MODE_NAMES = ['init', 'damping', 'stand', 'walk'];
+
+// The page's state for the tests and for people poking at it from the console.
+const api = window.strider = { ready: false, kind: null };
+
+function ShowError(message) {
+  const e = $('error');
+  e.hidden = false;
+  e.textContent = message;
+  console.error(message);
+}
+
+async function GetJson(url) {
+  const r = await fetch(url);
+  const body = await r.json().catch(() => null);
+  if (!r.ok) throw new Error(`${url}: ${(body && body.error) || r.statusText}`);
+  return body;
+}
+
+function Fmt(v, digits = 3) { return v === null || v === undefined ? '–' : Number(v).toFixed(digits); }
+
+/// The 3D view, its camera, the plots and the time line of one run (a replay, or a live stream's buffer).
+class RunView {
+  constructor(header, frames, live) {
+    this.header = header;
+    this.frames = frames;
+    this.live = live;
+    this.index = 0;
+    this.playing = false;
+    $('run-view').hidden = false;
+    $('name').textContent = header.name + (live ? ' (live)' : '');
+    this.view = new StriderScene($('three'));
+    this.view.Build(header, live ? null : frames);
+    this.controls = new OrbitControls(this.view.camera, $('three'));
+    this.controls.addEventListener('change', () => this.Render());
+    this.ShowNotes();
+    this.BuildLayers();
+    this.BuildTimeline();
+    window.addEventListener('resize', () => this.Resize());
+    this.Resize();
+    this.BuildPlots();
+  }
+
+  ShowNotes() {
+    const s = this.header.shown;
+    $('shown-line').textContent = `legs: ${s.joints} · base: ${s.base} · ${this.header.frame_rate_hz} frames/s`;
+    $('shown').replaceChildren(...Object.entries(s).map(([k, v]) => {
+      const li = document.createElement('li');
+      li.textContent = `${k.replace('_', ' ')}: ${v}`;
+      return li;
+    }));
+    $('summary').textContent = this.header.summary ? JSON.stringify(this.header.summary, null, 1) : '(no summary.json)';
+  }
+
+  BuildLayers() {
+    $('layers').replaceChildren(...LAYERS.map(([key, label]) => {
+      const l = document.createElement('label');
+      const box = document.createElement('input');
+      box.type = 'checkbox';
+      box.checked = true;
+      box.id = 'layer-' + key;
+      box.addEventListener('change', () => { this.view.SetLayerVisible(key, box.checked); this.Render(); });
+      l.append(box, ' ' + label);
+      return l;
+    }));
+  }
+
+  BuildTimeline() {
+    const slider = $('slider');
+    slider.addEventListener('input', () => { this.Pause(); this.Show(Number(slider.value)); });
+    $('play').addEventListener('click', () => (this.playing ? this.Pause() : this.Play()));
+    $('step-back').addEventListener('click', () => { this.Pause(); this.Show(this.index - 1); });
+    $('step-fwd').addEventListener('click', () => { this.Pause(); this.Show(this.index + 1); });
+    $('follow').addEventListener('change', () => this.Show(this.index));
+    window.addEventListener('keydown', (e) => {
+      if (e.target.tagName === 'INPUT' && e.target.type !== 'range') return;
+      if (e.key === ' ') { e.preventDefault(); $('play').click(); }
+      if (e.key === 'ArrowLeft' && e.target !== slider) $('step-back').click();
+      if (e.key === 'ArrowRight' && e.target !== slider) $('step-fwd').click();
+    });
+    if (this.live) {
+      for (const id of ['slider', 'step-back', 'step-fwd', 'speed']) $(id).disabled = true;
+      $('play').textContent = '❚❚';
+    }
+  }
+
+  BuildPlots() {
+    const t0 = this.frames.length ? this.frames[0].t : 0;
+    const t1 = this.frames.length ? this.frames[this.frames.length - 1].t : 1;
+    const seek = (t) => { if (!this.live) { this.Pause(); this.Show(this.IndexAt(t)); } };
+    this.plots = PlotsOf(this.frames).map((p) => {
+      const c = document.createElement('canvas');
+      c.width = 308;
+      c.height = 92;
+      $('plots').append(c);
+      return new Plot(c, p, t0, t1, seek);
+    });
+  }
+
+  /// Live: redraws the plots over the buffer (new series, new range).
+  RefreshPlots() {
+    if (!this.frames.length) return;
+    const t1 = this.frames[this.frames.length - 1].t;
+    const fresh = PlotsOf(this.frames);
+    if (fresh.length !== this.plots.length) {
+      $('plots').replaceChildren();
+      this.BuildPlots();
+    }
+    fresh.forEach((p, i) => { this.plots[i].SetPlot(p); this.plots[i].SetRange(Math.max(this.frames[0].t, t1 - LIVE_BUFFER_S), t1); });
+    this.plots.forEach((p) => p.Cursor(t1));
+  }
+
+  IndexAt(t) {
+    let lo = 0, hi = this.frames.length - 1;
+    while (lo < hi) {
+      const mid = (lo + hi + 1) >> 1;
+      if (this.frames[mid].t <= t) lo = mid; else hi = mid - 1;
+    }
+    return lo;
+  }
+
+  Velocities(i) {
+    const f = this.frames[i];
+    const j = this.IndexAt(f.t - VELOCITY_WINDOW_S);
+    const g = this.frames[j];
+    if (j === i || g.t >= f.t) return null;
+    return f.obstacles.map((p, k) => (g.obstacles[k] ? p.map((v, a) => (v - g.obstacles[k][a]) / (f.t - g.t)) : null));
+  }
+
+  Resize() {
+    const r = $('view').getBoundingClientRect();
+    this.view.Resize(Math.max(1, Math.floor(r.width)), Math.max(1, Math.floor(r.height)));
+    this.Render();
+  }
+
+  Render() { this.view.Render(); }
+
+  /// Draws frame i (clamped) in the 3D view, the HUD, the time line and the plot cursors.
+  Show(i) {
+    if (!this.frames.length) return;
+    i = Math.max(0, Math.min(this.frames.length - 1, i));
+    const f = this.frames[i];
+    const prev = this.frames[this.index] || f;
+    this.index = i;
+    this.view.Update(f, this.Velocities(i));
+    if (!this.cameraPlaced) {
+      this.view.camera.position.set(f.base[0] - 1.2, f.base[1] - 3.4, 1.7);
+      this.controls.target.set(f.base[0] + 0.5, f.base[1], 0.6);
+      this.cameraPlaced = true;
+    } else if ($('follow').checked) {
+      const dx = f.base[0] - prev.base[0], dy = f.base[1] - prev.base[1];
+      this.view.camera.position.x += dx;
+      this.view.camera.position.y += dy;
+      this.controls.target.x += dx;
+      this.controls.target.y += dy;
+    }
+    this.controls.update();
+    if (!this.live) $('slider').value = String(i);
+    $('time').textContent = `t = ${f.t.toFixed(3)} s`;
+    const lines = [
+      `mode ${MODE_NAMES[f.mode] || f.mode}${f.faults ? '  FAULTS 0x' + f.faults.toString(16) : ''}   stance L${f.stance[0]} R${f.stance[1]}`,
+      `fz L ${Fmt(f.fz[0], 0)} N  R ${Fmt(f.fz[1], 0)} N   CoM−ref ${Fmt(f.com_error === null ? null : f.com_error * 100, 1)} cm`,
+    ];
+    if (f.obstacle_count > 0) lines.push(`clearance ${Fmt(f.clearance)} m   planner ${Fmt(f.planner_clearance)} m`);
+    $('hud').textContent = lines.join('\n');
+    for (const p of this.plots || []) p.Cursor(f.t);
+    this.Render();
+    api.index = i;
+    api.t = f.t;
+  }
+
+  Play() {
+    if (this.live) { this.playing = true; $('play').textContent = '❚❚'; return; }
+    if (this.index >= this.frames.length - 1) this.Show(0);
+    this.playing = true;
+    $('play').textContent = '❚❚';
+    let last = performance.now();
+    let simT = this.frames[this.index].t;
+    const tick = (now) => {
+      if (!this.playing) return;
+      simT += (now - last) / 1000 * Number($('speed').value);
+      last = now;
+      const i = this.IndexAt(simT);
+      if (i !== this.index) this.Show(i);
+      if (i >= this.frames.length - 1) this.Pause(); else requestAnimationFrame(tick);
+    };
+    requestAnimationFrame(tick);
+  }
+
+  Pause() {
+    this.playing = false;
+    $('play').textContent = '▶';
+  }
+}
+
+async function OpenReplay(rel, fromCampaign) {
+  const replay = await GetJson('/api/replay?run=' + encodeURIComponent(rel));
+  if (fromCampaign) $('back').hidden = false;
+  const v = new RunView(replay, replay.frames, false);
+  const slider = $('slider');
+  slider.max = String(replay.frames.length - 1);
+  v.Show(0);
+  $('status').textContent = `${replay.frames.length} frames, ${Fmt(replay.frames[replay.frames.length - 1].t, 2)} s`;
+  Object.assign(api, {
+    kind: 'run', frames: replay.frames.length, view: v,
+    seek: (t) => v.Show(v.IndexAt(t)),
+    robotBox: () => v.view.ScreenBox(v.view.robot.root),
+    obstacleBox: (k) => v.view.ScreenBox(v.view.obstacles[k]),
+    obstacleCount: () => v.view.obstacles.filter((o) => o.visible).length,
+  });
+}
+
+function OpenCampaign(c) {
+  $('campaign-view').hidden = false;
+  $('name').textContent = c.name;
+  $('campaign-title').textContent = `campaign ${c.name} (${c.campaign_kind || 'runs'})`;
+  const t = c.totals || {};
+  $('campaign-totals').textContent = t.runs !== undefined
+    ? `${t.successes} of ${t.runs} runs succeeded; failures first. Click a run to open it.` : 'Click a run to open it.';
+  const fmtParams = (p) => Object.entries(p).map(([k, v]) =>
+    `${k} ${Array.isArray(v) ? v.map((x) => Fmt(x, 2)).join('/') : typeof v === 'number' ? Fmt(v, 2) : v}`).join(', ');
+  $('runs').tBodies[0].replaceChildren(...c.runs.map((r) => {
+    const tr = document.createElement('tr');
+    tr.className = r.success ? 'success' : 'failure';
+    tr.dataset.path = r.path;
+    const cells = [r.index, r.seed ?? '–', r.success ? 'success' : 'FAILED', r.failure_class || '',
+      fmtParams(r.parameters), r.fell ?? '–', r.collisions ?? '–', r.goal_reached ?? '–', Fmt(r.min_clearance_m),
+      Fmt(r.sim_time_s, 2) + (r.viewable ? '' : ' (no log)')];
+    cells.forEach((v, k) => {
+      const td = document.createElement('td');
+      td.textContent = String(v);
+      if (k === 2) td.className = 'outcome';
+      tr.append(td);
+    });
+    if (r.viewable) tr.addEventListener('click', () => { location.search = '?run=' + encodeURIComponent(r.path); });
+    return tr;
+  }));
+  Object.assign(api, { kind: 'campaign', runs: c.runs.map((r) => ({ index: r.index, success: r.success })) });
+}
+
+function OpenLive() {
+  const health = new LinkHealth();
+  let view = null;
+  let socket = null;
+  let state = 'connecting';
+  const box = $('health');
+  box.hidden = false;
+  const connect = () => {
+    socket = new WebSocket(`ws://${location.host}/ws`);
+    state = 'connecting';
+    socket.onopen = () => { state = 'open'; };
+    socket.onclose = () => { state = 'closed'; setTimeout(connect, 2000); };
+    socket.onmessage = (ev) => {
+      let m;
+      try { m = JSON.parse(ev.data); } catch (e) { ShowError('live: a message that is not JSON'); return; }
+      if (m.type === 'header') {
+        if (!view) view = new RunView(m.header, [], true);
+        view.playing = true;
+        api.kind = 'live';
+        return;
+      }
+      if (m.type !== 'frame' || !view || !health.OnFrame(m.seq, performance.now())) return;
+      const last = view.frames[view.frames.length - 1];
+      if (last && m.frame.t < last.t) view.frames.length = 0;  // the source started again (a looping replay)
+      view.frames.push(m.frame);
+      while (view.frames.length && view.frames[0].t < m.frame.t - LIVE_BUFFER_S) view.frames.shift();
+      if (view.playing) view.Show(view.frames.length - 1);
+    };
+  };
+  connect();
+  setInterval(() => {
+    const s = health.State(performance.now());
+    const age = s.age_ms === null ? '–' : (s.age_ms / 1000).toFixed(2) + ' s';
+    box.className = state !== 'open' ? 'down' : s.age_ms === null || s.age_ms > 500 ? 'stale' : 'ok';
+    box.textContent = `link ${state}\nrate ${s.rate_hz.toFixed(1)} frames/s\nlast frame ${age} ago\n` +
+      `received ${s.received}  dropped ${s.dropped}\nout of order ${s.out_of_order}`;
+    api.health = { state, ...s };
+    if (view) view.RefreshPlots();
+    if (view && !api.ready && view.frames.length) api.ready = true;
+  }, 250);
+}
+
+async function Main() {
+  try {
+    const info = await GetJson('/api/info');
+    const params = new URLSearchParams(location.search);
+    if (info.kind === 'live') {
+      OpenLive();
+      return;
+    }
+    if (params.has('run')) await OpenReplay(params.get('run'), info.kind === 'campaign');
+    else if (info.kind === 'campaign') OpenCampaign(await GetJson('/api/campaign'));
+    else await OpenReplay('', false);
+    api.ready = true;
+  } catch (e) {
+    ShowError(String(e.message || e));
+    api.failed = String(e.message || e);
+  }
+}
+
+Main();
