@@ -1,5 +1,6 @@
 # SPDX-License-Identifier: MIT
 add_subdirectory(busim)
+add_subdirectory(viewer)
 # [setup] tools/demo with a python3 on PATH that lacks matplotlib still writes its plots.
 if(STRIDER_WITH_ODE)
   add_test(NAME demo_foreign_python_test

@@ -269,6 +269,11 @@ def _obstacle_shapes(run_dir):
     return out
 
 
+def _read_text(path):
+    with open(path) as f:
+        return f.read()
+
+
 def _read_json(path):
     try:
         with open(path) as f:
@@ -316,7 +321,7 @@ def Header(run_dir, model, truth, rate_hz, tick_hz, name=None):
         "model": model,
         "nominal_q": nominal,
         "summary": _read_json(summary_path) if os.path.exists(summary_path) else None,
-        "scenario_yaml": open(scenario_path).read() if os.path.exists(scenario_path) else None,
+        "scenario_yaml": _read_text(scenario_path) if os.path.exists(scenario_path) else None,
         "obstacle_shapes": _obstacle_shapes(run_dir),
         "prediction_horizon_s": PREDICTION_HORIZON_S,
         "modes": MODES,

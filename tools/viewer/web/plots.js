@@ -48,16 +48,21 @@ export class Plot {
     ctx.fillStyle = '#fff';
     ctx.fillRect(0, 0, w, h);
     const pts = this.plot.series.flatMap((s) => s.points.filter((p) => p[0] >= this.t0 && p[0] <= this.t1));
-    let lo = Math.min(0, ...pts.map((p) => p[1])), hi = Math.max(...pts.map((p) => p[1]), 1e-9);
-    if (!isFinite(lo)) lo = 0;
-    hi += (hi - lo) * 0.05;
+    // The axis spans [min(0, lowest), highest]; a few outliers (wall-clock spikes of a loaded machine) far above
+    // the 99th percentile are drawn clipped at the top, so they do not flatten the rest.
+    const values = pts.map((p) => p[1]).sort((a, b) => a - b);
+    let lo = Math.min(0, values.length ? values[0] : 0), hi = values.length ? values[values.length - 1] : 1;
+    const p99 = values.length ? values[Math.floor(0.99 * (values.length - 1))] : hi;
+    const clipped = hi > 3 * p99 && p99 > lo;
+    if (clipped) hi = 1.5 * p99;
+    hi = Math.max(hi + (hi - lo) * 0.05, lo + 1e-9);
     this.x = (t) => pad + (t - this.t0) / Math.max(1e-9, this.t1 - this.t0) * (w - pad - 4);
-    const y = (v) => bottom - (v - lo) / (hi - lo) * (bottom - top);
+    const y = (v) => bottom - (Math.min(v, hi) - lo) / (hi - lo) * (bottom - top);
     ctx.strokeStyle = '#ccc';
     ctx.strokeRect(pad, top, w - pad - 4, bottom - top);
     ctx.fillStyle = '#333';
     ctx.font = '10px sans-serif';
-    ctx.fillText(this.plot.title, pad, 10);
+    ctx.fillText(this.plot.title + (clipped ? ' (clipped)' : ''), pad, 10);
     ctx.fillText(hi.toPrecision(3), 2, top + 8);
     ctx.fillText(lo.toPrecision(2), 2, bottom);
     let lx = w - 4;

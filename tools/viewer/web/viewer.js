@@ -255,6 +255,7 @@ function OpenLive() {
   let view = null;
   let socket = null;
   let state = 'connecting';
+  let drawPending = false;
   const box = $('health');
   box.hidden = false;
   const connect = () => {
@@ -276,7 +277,10 @@ function OpenLive() {
       if (last && m.frame.t < last.t) view.frames.length = 0;  // the source started again (a looping replay)
       view.frames.push(m.frame);
       while (view.frames.length && view.frames[0].t < m.frame.t - LIVE_BUFFER_S) view.frames.shift();
-      if (view.playing) view.Show(view.frames.length - 1);
+      if (view.playing && !drawPending) {  // one draw per display frame, however fast frames arrive
+        drawPending = true;
+        requestAnimationFrame(() => { drawPending = false; view.Show(view.frames.length - 1); });
+      }
     };
   };
   connect();
