@@ -205,7 +205,8 @@ def MakeFrame(window, truth):
         "obstacles": [_v(t, ["o%d_x" % i, "o%d_y" % i, "o%d_z" % i]) for i in range(min(n_obs, 2))],
         "obstacle_count": n_obs,
         "clearance": _r(t["clearance"]) if truth and n_obs > 0 else None,
-        "planner_clearance": _r(t["planner_clearance"]) if n_obs > 0 else None,
+        # -1 is the log's "no value" (the planner had no finite clearance to report).
+        "planner_clearance": _r(t["planner_clearance"]) if n_obs > 0 and t["planner_clearance"] != -1.0 else None,
         "com_error": _r(math.dist(com[:2], com_ref[:2])) if None not in com + com_ref else None,
         "est_error": err,
         "tick_us": _r(tick_us, 1) if tick_us is not None else None,

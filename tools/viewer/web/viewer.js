@@ -156,8 +156,8 @@ class RunView {
     this.index = i;
     this.view.Update(f, this.Velocities(i));
     if (!this.cameraPlaced) {
-      this.view.camera.position.set(f.base[0] - 1.2, f.base[1] - 3.4, 1.7);
-      this.controls.target.set(f.base[0] + 0.5, f.base[1], 0.6);
+      this.view.camera.position.set(f.base[0] - 1.0, f.base[1] - 3.6, 2.3);
+      this.controls.target.set(f.base[0] + 0.6, f.base[1], 0.5);
       this.cameraPlaced = true;
     } else if ($('follow').checked) {
       const dx = f.base[0] - prev.base[0], dy = f.base[1] - prev.base[1];
