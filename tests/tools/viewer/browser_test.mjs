@@ -62,6 +62,15 @@ async function SetLayer(page, name, on) {
   await page.locator('#layer-' + name).setChecked(on);
 }
 
+// Screenshots with a layer shown and hidden (and shown again after).
+async function ShotsWithout(page, layer, name) {
+  const on = await Shot(page, name);
+  await SetLayer(page, layer, false);
+  const off = await Shot(page, `${name}_no_${layer}`);
+  await SetLayer(page, layer, true);
+  return [on, off];
+}
+
 async function SeekBySlider(page, t) {
   const frames = await page.evaluate(() => window.strider.frames);
   const rate = await page.evaluate(() => window.strider.view.header.frame_rate_hz);
@@ -108,10 +117,7 @@ try {
 
   await Check('run: the robot is drawn where its model projects', async () => {
     const box = await LayerBox(page, 'robot');
-    const on = await Shot(page, 'run_t3');
-    await SetLayer(page, 'robot', false);
-    const off = await Shot(page, 'run_t3_no_robot');
-    await SetLayer(page, 'robot', true);
+    const [on, off] = await ShotsWithout(page, 'robot', 'run_t3');
     const inside = DiffFraction(on, off, box, true), outside = DiffFraction(on, off, box, false, 3);
     Expect(box.x1 - box.x0 > 20 && box.y1 - box.y0 > 40, `robot box too small ${JSON.stringify(box)}`);
     Expect(inside > 0.15, `only ${(inside * 100).toFixed(1)} % of the robot's box changed when it was hidden`);
@@ -122,10 +128,7 @@ try {
     Expect(await page.evaluate(() => window.strider.obstacleCount()) === 1, 'one obstacle expected');
     const box = await page.evaluate(() => window.strider.obstacleBox(0));
     const layer = await LayerBox(page, 'obstacles');
-    const on = await Shot(page, 'run_t3_b');
-    await SetLayer(page, 'obstacles', false);
-    const off = await Shot(page, 'run_t3_no_obstacle');
-    await SetLayer(page, 'obstacles', true);
+    const [on, off] = await ShotsWithout(page, 'obstacles', 'run_t3');
     const inside = DiffFraction(on, off, box, true), outside = DiffFraction(on, off, layer, false, 3);
     // A sphere covers about 60 % of its projected bounding box; the robot's arm hides a part of it at t = 3 s.
     Expect(inside > 0.25, `only ${(inside * 100).toFixed(1)} % of the sphere's box changed when it was hidden`);
@@ -203,6 +206,14 @@ try {
     const rows = fs.readFileSync(path.join(data, 'campaign/runs/1/log.csv'), 'utf8').trim().split('\n').length - 1;
     Expect(frames === Math.ceil(rows / 10), `${frames} frames for ${rows} rows`);
     Expect(await cpage.locator('#back').isVisible(), 'no way back to the campaign');
+    // The fall run's faults (summary.json) are listed; a click on the last one shows its frame.
+    const faults = JSON.parse(fs.readFileSync(path.join(data, 'campaign/runs/1/summary.json'))).faults;
+    const items = cpage.locator('#events li.fault');
+    Expect(faults.length > 0 && await items.count() === faults.length, `${await items.count()} fault events`);
+    const last = faults[faults.length - 1];
+    await items.last().click();
+    const t = await cpage.evaluate(() => window.strider.t);
+    Expect(Math.abs(t - last.cycle / 1000) < 0.0101, `fault ${last.id} at cycle ${last.cycle}, shown t = ${t}`);
     await Shot(cpage, 'campaign_run1');
     Expect(cpage.problems.length === 0, cpage.problems.join('; '));
   });

@@ -35,10 +35,12 @@ class Server:
             raise AssertionError("strider-view printed '%s' (stderr: %s)" % (line, self.proc.stderr.read()))
         self.host, self.port = m.group(1), int(m.group(2))
 
-    def Get(self, raw_path):
+    def Get(self, raw_path, host=None):
         """(status, body) of a GET with the path sent as given (http.client does not normalise it)."""
         c = http.client.HTTPConnection(self.host, self.port, timeout=10)
-        c.putrequest("GET", raw_path, skip_accept_encoding=True)
+        c.putrequest("GET", raw_path, skip_accept_encoding=True, skip_host=host is not None)
+        if host is not None:
+            c.putheader("Host", host)
         c.endheaders()
         r = c.getresponse()
         body = r.read()
@@ -138,6 +140,13 @@ class PathTest(unittest.TestCase):
             self.assertEqual(status, 404, path)
             self.assertNotIn(SECRET.encode(), body, path)
 
+    def test_other_host_names_are_refused(self):  # DNS rebinding: a foreign name resolving to 127.0.0.1
+        self.assertEqual(self.server.Get("/api/info", host="localhost:%d" % self.server.port)[0], 200)
+        for host in ["evil.example:%d" % self.server.port, "127.0.0.1:1", ""]:
+            status, body = self.server.Get("/files/summary.json", host=host)
+            self.assertEqual(status, 403, host)
+            self.assertIn(b"is not served", body)
+
     def test_only_get(self):
         c = http.client.HTTPConnection(self.server.host, self.server.port, timeout=10)
         c.request("POST", "/api/info", body=b"x")
@@ -183,8 +192,8 @@ class BadInputTest(unittest.TestCase):
 
 def WsConnect(server, key="dGhlIHNhbXBsZSBub25jZQ=="):
     sock = socket.create_connection((server.host, server.port), timeout=10)
-    sock.sendall(("GET /ws HTTP/1.1\r\nHost: x\r\nUpgrade: websocket\r\nConnection: Upgrade\r\n"
-                  "Sec-WebSocket-Key: %s\r\nSec-WebSocket-Version: 13\r\n\r\n" % key).encode())
+    sock.sendall(("GET /ws HTTP/1.1\r\nHost: 127.0.0.1:%d\r\nUpgrade: websocket\r\nConnection: Upgrade\r\n"
+                  "Sec-WebSocket-Key: %s\r\nSec-WebSocket-Version: 13\r\n\r\n" % (server.port, key)).encode())
     f = sock.makefile("rb")
     head = b""
     while not head.endswith(b"\r\n\r\n"):
@@ -245,8 +254,8 @@ class LiveTest(unittest.TestCase):
 
     def test_bad_handshake_and_unmasked_frames(self):
         sock = socket.create_connection((self.server.host, self.server.port), timeout=10)
-        sock.sendall(b"GET /ws HTTP/1.1\r\nHost: x\r\nUpgrade: websocket\r\nConnection: Upgrade\r\n"
-                     b"Sec-WebSocket-Key: short\r\nSec-WebSocket-Version: 13\r\n\r\n")
+        sock.sendall(b"GET /ws HTTP/1.1\r\nHost: localhost:%d\r\nUpgrade: websocket\r\nConnection: Upgrade\r\n"
+                     b"Sec-WebSocket-Key: short\r\nSec-WebSocket-Version: 13\r\n\r\n" % self.server.port)
         self.assertIn(b"400", sock.recv(200))
         sock.close()
         sock, f, head = WsConnect(self.server, base64.b64encode(b"0123456789abcdef").decode())

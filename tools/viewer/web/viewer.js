@@ -51,6 +51,31 @@ class RunView {
     window.addEventListener('resize', () => this.Resize());
     this.Resize();
     this.BuildPlots();
+    if (!live) this.ListEvents();
+  }
+
+  /// Mode changes and faults of a replay, each a link to its frame: the faults named by summary.json when it has
+  /// them, else the changes of the logged fault mask.
+  ListEvents() {
+    const items = [];
+    const named = (this.header.summary && this.header.summary.faults) || [];
+    this.frames.forEach((f, i) => {
+      const p = this.frames[i - 1];
+      if (!p || f.mode !== p.mode) items.push([i, `mode ${MODE_NAMES[f.mode] || f.mode}`, '']);
+      if (!named.length && p && f.faults !== p.faults && f.faults) items.push([i, `faults 0x${f.faults.toString(16)}`, 'fault']);
+    });
+    for (const x of named) {
+      items.push([this.IndexAt(x.cycle / this.header.tick_rate_hz),
+        `fault ${x.id} (index ${x.index}, value ${Fmt(x.value, 3)})`, 'fault']);
+    }
+    items.sort((a, b) => a[0] - b[0]);
+    $('events').replaceChildren(...items.map(([i, text, cls]) => {
+      const li = document.createElement('li');
+      li.className = cls;
+      li.textContent = `${this.frames[i].t.toFixed(3)} s  ${text}`;
+      li.addEventListener('click', () => { this.Pause(); this.Show(i); });
+      return li;
+    }));
   }
 
   ShowNotes() {
@@ -230,7 +255,7 @@ function OpenCampaign(c) {
   $('campaign-totals').textContent = t.runs !== undefined
     ? `${t.successes} of ${t.runs} runs succeeded; failures first. Click a run to open it.` : 'Click a run to open it.';
   const fmtParams = (p) => Object.entries(p).map(([k, v]) =>
-    `${k} ${Array.isArray(v) ? v.map((x) => Fmt(x, 2)).join('/') : typeof v === 'number' ? Fmt(v, 2) : v}`).join(', ');
+    `${k} ${[].concat(v).map((x) => (typeof x === 'number' && !Number.isInteger(x) ? Fmt(x, 2) : x)).join('/')}`).join(', ');
   $('runs').tBodies[0].replaceChildren(...c.runs.map((r) => {
     const tr = document.createElement('tr');
     tr.className = r.success ? 'success' : 'failure';
