@@ -18,9 +18,13 @@ const FLAGS = ['--no-sandbox', '--use-angle=swiftshader', '--enable-unsafe-swift
 /// Starts strider-view with args on a free port of 127.0.0.1; resolves to {url, proc, Stop()} once it listens.
 export function StartServer(args, timeoutMs = 30000) {
   return new Promise((resolve, reject) => {
-    const proc = spawn('/usr/bin/python3', [STRIDER_VIEW, ...args, '--port', '0'], { stdio: ['ignore', 'pipe', 'pipe'] });
+    const proc = spawn('/usr/bin/python3', [STRIDER_VIEW, ...args, '--port', '0'],
+      { stdio: ['ignore', 'pipe', 'pipe'] });
     let out = '', err = '';
-    const timer = setTimeout(() => { proc.kill(); reject(new Error(`strider-view did not start: ${err}`)); }, timeoutMs);
+    const timer = setTimeout(() => {
+      proc.kill();
+      reject(new Error(`strider-view did not start: ${err}`));
+    }, timeoutMs);
     proc.stdout.on('data', (d) => {
       out += d;
       const m = out.match(/at (http:\/\/[^ ]+\/)/);
@@ -42,11 +46,17 @@ export function LaunchChromium() {
   return chromium.launch({ executablePath: CHROMIUM, headless: true, args: FLAGS });
 }
 
-/// Opens url in a new page of the given size, recording console errors, page errors and failed requests in
-/// page.problems; waits until the viewer says it is ready (window.strider.ready) or has failed.
+/// Opens url in a new page of the given size, recording console errors, page errors, failed requests and requests
+/// to anywhere but the viewer's server (the page must work offline) in page.problems; waits until the viewer says
+/// it is ready (window.strider.ready) or has failed.
 export async function OpenViewer(browser, url, width = 960, height = 600) {
   const page = await browser.newPage({ viewport: { width, height } });
+  const origin = new URL(url).origin;
   page.problems = [];
+  page.on('request', (r) => {
+    const u = r.url();
+    if (!u.startsWith(origin + '/') && !u.startsWith('data:')) page.problems.push('request off the server: ' + u);
+  });
   page.on('console', (m) => { if (m.type() === 'error') page.problems.push('console: ' + m.text()); });
   page.on('pageerror', (e) => page.problems.push('page error: ' + e.message));
   page.on('requestfailed', (r) => page.problems.push(`request failed: ${r.url()} ${r.failure()?.errorText}`));

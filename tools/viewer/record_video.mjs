@@ -10,12 +10,20 @@ function Args(argv) {
   const o = { fps: 10, speed: 1, width: 960, height: 540, pos: [] };
   for (let i = 0; i < argv.length; ++i) {
     const a = argv[i], v = argv[i + 1];
-    if (a === '--fps') { o.fps = Number(v); i += 1; if (!(o.fps >= 1 && o.fps <= 30)) throw new Error('--fps must be in [1, 30]'); }
-    else if (a === '--speed') { o.speed = Number(v); i += 1; if (!(o.speed >= 0.1 && o.speed <= 10)) throw new Error('--speed must be in [0.1, 10]'); }
-    else if (a === '--size') {
+    if (a === '--fps') {
+      o.fps = Number(v);
+      i += 1;
+      if (!(o.fps >= 1 && o.fps <= 30)) throw new Error('--fps must be in [1, 30]');
+    } else if (a === '--speed') {
+      o.speed = Number(v);
+      i += 1;
+      if (!(o.speed >= 0.1 && o.speed <= 10)) throw new Error('--speed must be in [0.1, 10]');
+    } else if (a === '--size') {
       const m = /^(\d+)x(\d+)$/.exec(v || '');
       i += 1;
-      if (!m || m[1] % 2 || m[2] % 2 || m[1] < 320 || m[2] < 240) throw new Error('--size must be WxH, even, at least 320x240');
+      if (!m || m[1] % 2 || m[2] % 2 || m[1] < 320 || m[2] < 240) {
+        throw new Error('--size must be WxH, even, at least 320x240');
+      }
       o.width = Number(m[1]);
       o.height = Number(m[2]);
     } else if (a.startsWith('-')) throw new Error(`unknown option '${a}'; ${usage}`);

@@ -9,13 +9,15 @@ else()  # tools/setup installs Debian's nodejs/npm when no node is there; withou
   set(NODE ${CMAKE_COMMAND} -E false "node-not-found:run-tools/setup")
 endif()
 
-add_test(NAME viewer_link_health_test COMMAND ${NODE} ${CMAKE_CURRENT_SOURCE_DIR}/link_health_test.mjs ${PROJECT_SOURCE_DIR})
+add_test(NAME viewer_link_health_test
+         COMMAND ${NODE} ${CMAKE_CURRENT_SOURCE_DIR}/link_health_test.mjs ${PROJECT_SOURCE_DIR})
 set_tests_properties(viewer_link_health_test PROPERTIES LABELS "viewer" TIMEOUT 30)
 
 if(STRIDER_WITH_ODE)
   # Two short lockstep runs (obstacle 4 s; a push that makes the robot fall) and a campaign made of them.
   add_test(NAME viewer_data_setup
-           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/make_test_runs.py $<TARGET_FILE:strider-sim> ${VIEWER_DATA})
+           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/make_test_runs.py
+                   $<TARGET_FILE:strider-sim> ${VIEWER_DATA})
   set_tests_properties(viewer_data_setup PROPERTIES FIXTURES_SETUP viewer_data LABELS "viewer" TIMEOUT 120)
   add_test(NAME viewer_loader_test
            COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/loader_test.py ${PROJECT_SOURCE_DIR} ${VIEWER_DATA})

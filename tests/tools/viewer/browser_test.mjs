@@ -227,12 +227,14 @@ try {
   console.log(`live page ready in ${Date.now() - t0} ms`);
   await Check('live replay: frames arrive over the WebSocket and the link health is shown', async () => {
     const h0 = await lpage.evaluate(() => window.strider.health);
-    await lpage.waitForTimeout(1500);
+    const t0 = await lpage.evaluate(() => window.strider.t);
+    // 50 frames/s are sent: 20 more arrive within 0.4 s on an idle machine; 15 s allows for a loaded one.
+    await lpage.waitForFunction((n) => window.strider.health.received >= n, h0.received + 20, { timeout: 15000 });
     const h1 = await lpage.evaluate(() => window.strider.health);
     await Shot(lpage, 'live');
     Expect(h1.state === 'open', `link ${h1.state}`);
-    Expect(h1.received >= h0.received + 20, `received ${h0.received} -> ${h1.received} in 1.5 s (50 frames/s sent)`);
     Expect(h1.out_of_order === 0, `${h1.out_of_order} out of order`);
+    Expect(await lpage.evaluate(() => window.strider.t) !== t0, 'the drawn frame did not change');
     const text = await lpage.locator('#health').textContent();
     Expect(/rate .* frames\/s/.test(text) && /dropped \d+/.test(text), `health panel '${text}'`);
     Expect(lpage.problems.length === 0, lpage.problems.join('; '));

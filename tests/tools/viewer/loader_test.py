@@ -174,7 +174,8 @@ class CampaignTest(unittest.TestCase):
             c = run_loader.LoadCampaign(d)
             self.assertEqual([r["index"] for r in c["runs"]], [1, 2, 3, 4, 5, 0])
             self.assertEqual([r["failure_class"] for r in c["runs"]],
-                             ["collision", "goal not reached", "no summary (run did not finish)", "fell", "slipped", ""])
+                             ["collision", "goal not reached", "no summary (run did not finish)", "fell", "slipped",
+                              ""])
             self.assertEqual([r["viewable"] for r in c["runs"]], [False, True, False, False, False, False])
             self.assertEqual(c["runs"][1]["parameters"]["radius_m"], [0.3])
 

@@ -14,7 +14,8 @@ export function PlotsOf(frames) {
   return [
     { title: 'MPC solve [ms]', series: [events('MPC', '#7b3fb0', 'mpc')] },
     { title: 'planner solve [µs]', series: [events('planner', '#2f6fd0', 'planner')] },
-    { title: 'tick / WBC [µs] (max per frame)', series: [line('tick', '#555', 'tick_us'), line('WBC', '#d0452f', 'wbc_us')] },
+    { title: 'tick / WBC [µs] (max per frame)',
+      series: [line('tick', '#555', 'tick_us'), line('WBC', '#d0452f', 'wbc_us')] },
     { title: 'tracking error [cm]', series: [line('CoM−ref (xy)', '#1e9e3e', 'com_error', 100),
       line('estimator', '#a06000', 'est_error', 100)] },
     { title: 'clearance [m]', series: [line('robot–obstacle', '#e8902a', 'clearance'),

@@ -62,7 +62,9 @@ class RunView {
     this.frames.forEach((f, i) => {
       const p = this.frames[i - 1];
       if (!p || f.mode !== p.mode) items.push([i, `mode ${MODE_NAMES[f.mode] || f.mode}`, '']);
-      if (!named.length && p && f.faults !== p.faults && f.faults) items.push([i, `faults 0x${f.faults.toString(16)}`, 'fault']);
+      if (!named.length && p && f.faults !== p.faults && f.faults) {
+        items.push([i, `faults 0x${f.faults.toString(16)}`, 'fault']);
+      }
     });
     for (const x of named) {
       items.push([this.IndexAt(x.cycle / this.header.tick_rate_hz),
@@ -143,7 +145,11 @@ class RunView {
       $('plots').replaceChildren();
       this.BuildPlots();
     }
-    fresh.forEach((p, i) => { this.plots[i].SetPlot(p); this.plots[i].SetRange(Math.max(this.frames[0].t, t1 - LIVE_BUFFER_S), t1); });
+    const t0 = Math.max(this.frames[0].t, t1 - LIVE_BUFFER_S);
+    fresh.forEach((p, i) => {
+      this.plots[i].SetPlot(p);
+      this.plots[i].SetRange(t0, t1);
+    });
     this.plots.forEach((p) => p.Cursor(t1));
   }
 
@@ -195,8 +201,10 @@ class RunView {
     if (!this.live) $('slider').value = String(i);
     $('time').textContent = `t = ${f.t.toFixed(3)} s`;
     const lines = [
-      `mode ${MODE_NAMES[f.mode] || f.mode}${f.faults ? '  FAULTS 0x' + f.faults.toString(16) : ''}   stance L${f.stance[0]} R${f.stance[1]}`,
-      `fz L ${Fmt(f.fz[0], 0)} N  R ${Fmt(f.fz[1], 0)} N   CoM−ref ${Fmt(f.com_error === null ? null : f.com_error * 100, 1)} cm`,
+      `mode ${MODE_NAMES[f.mode] || f.mode}${f.faults ? '  FAULTS 0x' + f.faults.toString(16) : ''}` +
+        `   stance L${f.stance[0]} R${f.stance[1]}`,
+      `fz L ${Fmt(f.fz[0], 0)} N  R ${Fmt(f.fz[1], 0)} N` +
+        `   CoM−ref ${Fmt(f.com_error === null ? null : f.com_error * 100, 1)} cm`,
     ];
     if (f.obstacle_count > 0) lines.push(`clearance ${Fmt(f.clearance)} m   planner ${Fmt(f.planner_clearance)} m`);
     $('hud').textContent = lines.join('\n');
@@ -254,8 +262,8 @@ function OpenCampaign(c) {
   const t = c.totals || {};
   $('campaign-totals').textContent = t.runs !== undefined
     ? `${t.successes} of ${t.runs} runs succeeded; failures first. Click a run to open it.` : 'Click a run to open it.';
-  const fmtParams = (p) => Object.entries(p).map(([k, v]) =>
-    `${k} ${[].concat(v).map((x) => (typeof x === 'number' && !Number.isInteger(x) ? Fmt(x, 2) : x)).join('/')}`).join(', ');
+  const fmtValue = (x) => (typeof x === 'number' && !Number.isInteger(x) ? Fmt(x, 2) : x);
+  const fmtParams = (p) => Object.entries(p).map(([k, v]) => `${k} ${[].concat(v).map(fmtValue).join('/')}`).join(', ');
   $('runs').tBodies[0].replaceChildren(...c.runs.map((r) => {
     const tr = document.createElement('tr');
     tr.className = r.success ? 'success' : 'failure';
