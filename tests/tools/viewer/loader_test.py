@@ -179,6 +179,18 @@ class CampaignTest(unittest.TestCase):
             self.assertEqual([r["viewable"] for r in c["runs"]], [False, True, False, False, False, False])
             self.assertEqual(c["runs"][1]["parameters"]["radius_m"], [0.3])
 
+    def test_push_map_lists_its_run_directories(self):  # its campaign.json has cells, no run list
+        with tempfile.TemporaryDirectory() as d:
+            with open(os.path.join(d, "campaign.json"), "w") as f:
+                json.dump({"name": "p", "kind": "push_map", "cells": []}, f)
+            shutil.copytree(RUN, os.path.join(d, "runs", "0"))
+            shutil.copytree(os.path.join(DATA, "fall"), os.path.join(d, "runs", "10"))
+            os.makedirs(os.path.join(d, "runs", "2"))  # a run that left nothing
+            c = run_loader.LoadCampaign(d)
+            self.assertEqual([(r["index"], r["success"], r["failure_class"], r["viewable"]) for r in c["runs"]],
+                             [(2, False, "no summary (run did not finish)", False), (10, False, "fell", True),
+                              (0, True, "", True)])
+
     def test_test_campaign(self):
         c = run_loader.LoadCampaign(os.path.join(DATA, "campaign"))
         self.assertEqual([(r["index"], r["success"], r["failure_class"]) for r in c["runs"]],

@@ -4,7 +4,7 @@ import * as THREE from 'three';
 
 THREE.Object3D.DEFAULT_UP.set(0, 0, 1);  // the robot's world is z-up
 
-export const BACKGROUND = 0xdfe6ee;
+const BACKGROUND = 0xdfe6ee;
 const FOOT = { x: 0.22, y: 0.10, z: 0.009 };  // DRACO3's sole box [m]
 const WEIGHT_N = 39.15 * 9.81;
 const FORCE_ARROW_M = 0.6;  // arrow length of the robot's whole weight
@@ -72,10 +72,7 @@ class Robot {
   }
 }
 
-function FootBox(material) {
-  const m = new THREE.Mesh(new THREE.BoxGeometry(FOOT.x, FOOT.y, FOOT.z), material);
-  return m;
-}
+function FootBox(material) { return new THREE.Mesh(new THREE.BoxGeometry(FOOT.x, FOOT.y, FOOT.z), material); }
 
 function Footprint(step, material, edges) {
   const g = new THREE.BoxGeometry(FOOT.x, FOOT.y, 0.003);
@@ -195,7 +192,7 @@ export class StriderScene {
     }
   }
 
-  /// Draws one frame; velocity: per obstacle [vx vy vz] for the predicted path (or null).
+  /// Draws one frame; velocities: per obstacle [vx vy vz] for its predicted path, or null.
   Update(frame, velocities) {
     this.robot.Set(frame.base, frame.q);
     const showFeet = frame.q === null;

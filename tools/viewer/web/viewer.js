@@ -249,7 +249,6 @@ async function OpenReplay(rel, fromCampaign) {
   Object.assign(api, {
     kind: 'run', frames: replay.frames.length, view: v,
     seek: (t) => v.Show(v.IndexAt(t)),
-    robotBox: () => v.view.ScreenBox(v.view.robot.root),
     obstacleBox: (k) => v.view.ScreenBox(v.view.obstacles[k]),
     obstacleCount: () => v.view.obstacles.filter((o) => o.visible).length,
   });
