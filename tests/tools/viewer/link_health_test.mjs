@@ -21,6 +21,15 @@ const cases = {
     const s = h.State(8);
     assert.deepEqual([s.received, s.dropped, s.out_of_order], [8, 4, 2]);
   },
+  'a new connection may count from 1 again without being out of order; counters go on': () => {
+    const h = new LinkHealth(1000);
+    [5, 6, 7].forEach((seq, k) => h.OnFrame(seq, k));
+    h.Reconnected();
+    assert.equal(h.OnFrame(1, 10), true);
+    assert.equal(h.OnFrame(3, 11), true);
+    const s = h.State(12);
+    assert.deepEqual([s.received, s.dropped, s.out_of_order], [5, 1, 0]);
+  },
   'a silent link: rate falls to 0 and the age grows; nothing received yet: no age': () => {
     const h = new LinkHealth(1000);
     assert.equal(h.State(0).age_ms, null);

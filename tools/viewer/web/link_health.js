@@ -27,6 +27,9 @@ export class LinkHealth {
     return true;
   }
 
+  /// A new connection: its sequence numbers may start again (a restarted server); the counters go on.
+  Reconnected() { this.lastSeq = null; }
+
   /// {rate_hz, age_ms, received, dropped, out_of_order} at nowMs (age null before the first frame).
   State(nowMs) {
     const recent = this.arrivals.filter((a) => a > nowMs - this.windowMs).length;

@@ -183,15 +183,16 @@ class RunView {
     if (!this.frames.length) return;
     i = Math.max(0, Math.min(this.frames.length - 1, i));
     const f = this.frames[i];
-    const prev = this.frames[this.index] || f;
+    const prev = this.shownBase || f.base;  // the base drawn last (a live buffer's indices shift)
     this.index = i;
+    this.shownBase = f.base;
     this.view.Update(f, this.Velocities(i));
     if (!this.cameraPlaced) {
       this.view.camera.position.set(f.base[0] - 1.0, f.base[1] - 3.6, 2.3);
       this.controls.target.set(f.base[0] + 0.6, f.base[1], 0.5);
       this.cameraPlaced = true;
     } else if ($('follow').checked) {
-      const dx = f.base[0] - prev.base[0], dy = f.base[1] - prev.base[1];
+      const dx = f.base[0] - prev[0], dy = f.base[1] - prev[1];
       this.view.camera.position.x += dx;
       this.view.camera.position.y += dy;
       this.controls.target.x += dx;
@@ -299,6 +300,7 @@ function OpenLive() {
       let m;
       try { m = JSON.parse(ev.data); } catch (e) { ShowError('live: a message that is not JSON'); return; }
       if (m.type === 'header') {
+        health.Reconnected();
         if (!view) view = new RunView(m.header, [], true);
         view.playing = true;
         api.kind = 'live';
