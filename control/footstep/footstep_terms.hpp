@@ -39,7 +39,7 @@ struct BodyModel {
   double upper_z_hi_m = 1.35;  ///< robot height h_r (paper Sec. VI)
 };
 
-/// Constants of the planner. Defaults and their reasons are in footstep_optimiser.hpp ("Constants").
+/// Constants of the planner. Defaults and their reasons are in footstep_optimiser.cpp ("Constants").
 struct FootstepConfig {
   // ---- eq. 4-5: relative distance of contact i+1 in the frame of contact i (x forward, y left) [m].
   double rd_x_min_m = -0.25;       ///< longest backward step

@@ -11,7 +11,6 @@
 #include "control/model/knee_coupling.hpp"
 #include "control/mpc/contact_schedule.hpp"
 #include "control/mpc/plan_interpolation.hpp"
-#include "control/wbc/swing_trajectory.hpp"
 
 namespace strider::locomotion {
 namespace {
@@ -78,6 +77,7 @@ void Controller::Init(const core::RobotDescription& desc, const ControllerParams
   if (planner_.Init(p_.planner) != core::Status::kOk)
     throw core::ConfigError("planner: invalid footstep planner parameters");
   if (p_.planner_period_ticks < 1) throw core::ConfigError("planner.period_ticks must be >= 1");
+  swing_.Init(SwingConfig{p_.swing_height_m, p_.swing_sink_m, p_.swing_freeze_fraction});
   if (!(p_.mpc_stale_s > p_.mpc.dt)) throw core::ConfigError("mpc.stale_s must exceed the node time mpc.dt");
 }
 
@@ -262,60 +262,15 @@ void Controller::FillReference(double t, const core::MpcPlan* plan, wbc::WbcRefe
   int n_stance = 0;
   for (int f = 0; f < 2; ++f) {
     const auto i = static_cast<std::size_t>(f);
-    const mpc::FootReference fr = mpc::EvalFootReference(planned_, f, t);
-    ref->stance[i] = fr.stance;
-    n_stance += fr.stance ? 1 : 0;
     const Vec3 p_now = data_.FramePose(sole[i]).p;
-    if (prev_stance_[i] && !fr.stance) {
-      liftoff_pos_[i] = p_now;
-      swing_started_[i] = false;
-    }
-    if (!prev_stance_[i] && fr.stance) CommitFoothold(f, t, p_now);
-    prev_stance_[i] = fr.stance;
-    ref->foot_yaw[i] = fr.yaw;
-    if (fr.stance) {
-      ref->foot_pos[i] = p_now;
-      ref->foot_vel[i].setZero();
-      ref->foot_acc[i].setZero();
-      continue;
-    }
-    // Swing: from the liftoff position to the touchdown target between the bracketing contacts.
-    double t0 = t, t1 = t + 0.1;
-    Vec3 target = fr.p;
-    for (int k = 0; k < planned_.count; ++k) {
-      const core::Contact& c = planned_.contact[static_cast<std::size_t>(k)];
-      if (c.foot != f) continue;
-      if (c.t_liftoff <= t) t0 = c.t_liftoff;
-      if (c.t_touchdown > t) {
-        t1 = c.t_touchdown;
-        target = c.p_WS;
-        break;
-      }
-    }
-    if (have_plan && t1 <= plan->t0 + core::kMpcIntervals * plan->dt) {
-      mpc::PlanSample at_touchdown;
-      if (mpc::InterpolatePlan(*plan, t1, mpc::ForceInterpolation::kZeroOrderHold, &at_touchdown) ==
-          core::Status::kOk)
-        target.head<2>() = at_touchdown.p_foot[i].head<2>();
-    }
-    const double s = (t - t0) / (t1 - t0 > 1e-3 ? t1 - t0 : 1e-3);
-    if (!swing_started_[i]) {
-      swing_target_[i] = target;
-      swing_xy_[i].Start(liftoff_pos_[i].head<2>(), target.head<2>(), t0, t1);
-      swing_started_[i] = true;
-    } else if (s < p_.swing_freeze_fraction && ((target.head<2>() - swing_target_[i].head<2>()).norm() > 1e-4 ||
-                                                std::fabs(t1 - swing_xy_[i].touchdown_time()) > 1e-6)) {
-      // The planner or the MPC moved the touchdown: re-plan x-y from the current reference (no jump).
-      swing_target_[i] = target;
-      swing_xy_[i].Retarget(target.head<2>(), t, t1);
-    }
-    const wbc::SwingPoint sp =
-        wbc::EvalSwing(liftoff_pos_[i], swing_target_[i], t0, t1, p_.swing_height_m, p_.swing_sink_m, t);
-    Eigen::Vector2d pxy, vxy, axy;
-    swing_xy_[i].Eval(t, &pxy, &vxy, &axy);
-    ref->foot_pos[i] << pxy, sp.p.z();
-    ref->foot_vel[i] << vxy, sp.v.z();
-    ref->foot_acc[i] << axy, sp.a.z();
+    const FootTarget ft = swing_.Update(f, t, planned_, have_plan ? plan : nullptr, p_now);
+    if (ft.touched_down) CommitFoothold(f, t, p_now);
+    ref->stance[i] = ft.stance;
+    n_stance += ft.stance ? 1 : 0;
+    ref->foot_yaw[i] = ft.yaw;
+    ref->foot_pos[i] = ft.p;
+    ref->foot_vel[i] = ft.v;
+    ref->foot_acc[i] = ft.a;
   }
   ref->posture = p_.posture;
   if (have_plan) {

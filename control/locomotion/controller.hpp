@@ -19,10 +19,10 @@
 #include "control/mpc/mpc_config.hpp"
 #include "control/mpc/mpc_input.hpp"
 #include "control/wbc/standing_controller.hpp"
-#include "control/wbc/swing_trajectory.hpp"
 #include "control/wbc/whole_body_controller.hpp"
 #include "control/locomotion/controller_params.hpp"
 #include "control/locomotion/mpc_client.hpp"
+#include "control/locomotion/swing_tracker.hpp"
 
 namespace strider::locomotion {
 
@@ -130,11 +130,7 @@ class Controller {
   core::ActuatedVector q_meas_ = core::ActuatedVector::Zero();
   core::ActuatedVector qd_meas_ = core::ActuatedVector::Zero();
   core::RobotState state_;
-  std::array<bool, core::kNumFeet> prev_stance_{true, true};
-  std::array<core::Vec3, core::kNumFeet> liftoff_pos_{};
-  std::array<core::Vec3, core::kNumFeet> swing_target_{};
-  std::array<wbc::SwingPathXY, core::kNumFeet> swing_xy_{};  // x-y path, retargeted without jumps
-  std::array<bool, core::kNumFeet> swing_started_{};
+  SwingTracker swing_;
   core::JointCommandSet last_cmd_{};
   bool have_last_cmd_ = false;
   wbc::WbcOutput wbc_out_;

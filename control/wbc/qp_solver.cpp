@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
-// The whole-body controller's QP solver size, instantiated once (qp_solver.hpp holds the template).
-#include "control/wbc/qp_solver.hpp"
+// The QP solver at a WBC-class size (WbcQpSolver), instantiated once (qp_solver_impl.hpp holds the definitions).
+#include "control/wbc/qp_solver_impl.hpp"
 
 namespace strider::wbc {
 

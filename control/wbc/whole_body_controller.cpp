@@ -11,7 +11,13 @@
 
 #include <cmath>
 
+#include "control/wbc/qp_solver_impl.hpp"
+
 namespace strider::wbc {
+
+// The controller's QP size (declared extern in whole_body_controller.hpp).
+template class QpSolver<kWbcMaxVars, kWbcMaxEq, kWbcMaxIneq>;
+
 namespace {
 
 using core::Vec3;

@@ -17,6 +17,8 @@ namespace strider::wbc {
 inline constexpr int kWbcMaxVars = core::kNvReduced + core::kNumFeet * core::kWbcPointsPerFoot * 3;  // 55
 inline constexpr int kWbcMaxEq = 6 + 6 * core::kNumFeet;                                              // 18
 inline constexpr int kWbcMaxIneq = 5 * core::kNumFeet * core::kWbcPointsPerFoot + core::kNumActuated;  // 65
+// The QP of this size is compiled once, in whole_body_controller.cpp.
+extern template class QpSolver<kWbcMaxVars, kWbcMaxEq, kWbcMaxIneq>;
 
 /// Task gains: desired acceleration = a_ref + kp (x_ref - x) + kd (v_ref - v).
 struct TaskGains {

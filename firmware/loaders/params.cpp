@@ -92,7 +92,7 @@ ControllerParams DefaultParams(const core::RobotDescription& desc) {
 
   // Planner: steps at most 0.35 m wide (the optimiser's default, 0.45 m, is DRACO3's reach). Wider steps are
   // reachable but not balanceable with 0.15 s of double stance; the campaign figures behind 0.35 m are in
-  // control/footstep/footstep_optimiser.hpp ("Constants").
+  // control/footstep/footstep_optimiser.cpp ("Constants").
   p.planner.rd_y_max_m = 0.35;
 
   // MPC: mass and the locked inertia of the nominal stance, from the model (a temporary one: the parameters are

@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: MIT
 // The CAN bus topology of the robot (interfaces, bitrates, FD, the drivers on each bus with their ids, register
 // ranges and transmissions, the IMU node), its validation and the worst-case bus-load check of PROTOCOL.md §6.
-// The YAML reader lives in firmware/can_topology_file.hpp (config parsing belongs to the composition root).
+// The YAML reader lives in firmware/loaders/can_topology_file.hpp (file parsing belongs to the composition root).
 #pragma once
 
 #include <cstdint>

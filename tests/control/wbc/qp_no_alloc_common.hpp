@@ -8,7 +8,7 @@
 #include <memory>
 #include <vector>
 
-#include "control/wbc/qp_solver.hpp"
+#include "control/wbc/qp_solver_impl.hpp"
 #include "firmware/alloc_counter/alloc_counter.hpp"
 #include "tests/control/wbc/qp_test_problems.hpp"
 

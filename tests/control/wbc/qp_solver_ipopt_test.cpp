@@ -7,7 +7,7 @@
 #include <cstdio>
 #include <memory>
 
-#include "control/wbc/qp_solver.hpp"
+#include "control/wbc/qp_solver_impl.hpp"
 #include "tests/control/wbc/ipopt_qp_reference.hpp"
 #include "tests/control/wbc/qp_test_problems.hpp"
 

@@ -3,7 +3,7 @@
 // construction: counted by the allocation counter over thousands of cold, warm, infeasible and invalid solves.
 #include <gtest/gtest.h>
 
-#include "control/wbc/qp_solver.hpp"
+#include "control/wbc/qp_solver_impl.hpp"
 #include "firmware/alloc_counter/alloc_counter.hpp"
 #include "tests/control/wbc/qp_no_alloc_common.hpp"
 

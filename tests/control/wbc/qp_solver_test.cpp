@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: MIT
 // QP solver cases with known answers: unconstrained and equality-only problems against direct solves, sign
 // conventions, infeasible and invalid input, degenerate and redundant constraints, the iteration cap, warm starts.
-#include "control/wbc/qp_solver.hpp"
+#include "control/wbc/qp_solver_impl.hpp"
 
 #include <gtest/gtest.h>
 

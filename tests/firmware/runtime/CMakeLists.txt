@@ -26,6 +26,7 @@ set(RT_PATH_SRCS
   control/mpc/mpc_config.cpp control/mpc/contact_schedule.cpp control/mpc/foot_trajectory.cpp
   control/mpc/plan_interpolation.cpp
   control/locomotion/controller.cpp control/locomotion/standing_configuration.cpp
+  control/locomotion/swing_tracker.cpp
   firmware/loaders/params.cpp firmware/runtime/rt_loop.cpp firmware/runtime/log_sink.cpp
   firmware/loaders/urdf_loader.cpp firmware/loaders/yaml_fields.cpp firmware/loaders/data_dir.cpp)
 list(TRANSFORM RT_PATH_SRCS PREPEND ${PROJECT_SOURCE_DIR}/)

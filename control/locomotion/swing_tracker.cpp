@@ -1,0 +1,69 @@
+// SPDX-License-Identifier: MIT
+#include "control/locomotion/swing_tracker.hpp"
+
+#include <cmath>
+
+#include "control/core/status.hpp"
+#include "control/mpc/contact_schedule.hpp"
+#include "control/mpc/plan_interpolation.hpp"
+
+namespace strider::locomotion {
+
+FootTarget SwingTracker::Update(int foot, double t, const core::ContactPlan& planned, const core::MpcPlan* mpc_plan,
+                                const core::Vec3& p_now) noexcept {
+  const auto i = static_cast<std::size_t>(foot);
+  Foot& ft = feet_[i];
+  const mpc::FootReference fr = mpc::EvalFootReference(planned, foot, t);
+  FootTarget out;
+  out.stance = fr.stance;
+  out.yaw = fr.yaw;
+  if (ft.prev_stance && !fr.stance) {
+    ft.liftoff = p_now;
+    ft.started = false;
+  }
+  out.touched_down = !ft.prev_stance && fr.stance;
+  ft.prev_stance = fr.stance;
+  if (fr.stance) {
+    out.p = p_now;
+    return out;
+  }
+  // Swing: from the liftoff position to the touchdown target between the bracketing contacts.
+  double t0 = t, t1 = t + 0.1;
+  core::Vec3 target = fr.p;
+  for (int k = 0; k < planned.count; ++k) {
+    const core::Contact& c = planned.contact[static_cast<std::size_t>(k)];
+    if (c.foot != foot) continue;
+    if (c.t_liftoff <= t) t0 = c.t_liftoff;
+    if (c.t_touchdown > t) {
+      t1 = c.t_touchdown;
+      target = c.p_WS;
+      break;
+    }
+  }
+  if (mpc_plan != nullptr && t1 <= mpc_plan->t0 + core::kMpcIntervals * mpc_plan->dt) {
+    mpc::PlanSample at_touchdown;
+    if (mpc::InterpolatePlan(*mpc_plan, t1, mpc::ForceInterpolation::kZeroOrderHold, &at_touchdown) ==
+        core::Status::kOk)
+      target.head<2>() = at_touchdown.p_foot[i].head<2>();
+  }
+  const double s = (t - t0) / (t1 - t0 > 1e-3 ? t1 - t0 : 1e-3);
+  if (!ft.started) {
+    ft.target = target;
+    ft.xy.Start(ft.liftoff.head<2>(), target.head<2>(), t0, t1);
+    ft.started = true;
+  } else if (s < cfg_.freeze_fraction && ((target.head<2>() - ft.target.head<2>()).norm() > 1e-4 ||
+                                          std::fabs(t1 - ft.xy.touchdown_time()) > 1e-6)) {
+    // The planner or the MPC moved the touchdown: re-plan x-y from the current reference (no jump).
+    ft.target = target;
+    ft.xy.Retarget(target.head<2>(), t, t1);
+  }
+  const wbc::SwingPoint sp = wbc::EvalSwing(ft.liftoff, ft.target, t0, t1, cfg_.height_m, cfg_.sink_m, t);
+  Eigen::Vector2d pxy, vxy, axy;
+  ft.xy.Eval(t, &pxy, &vxy, &axy);
+  out.p << pxy, sp.p.z();
+  out.v << vxy, sp.v.z();
+  out.a << axy, sp.a.z();
+  return out;
+}
+
+}  // namespace strider::locomotion

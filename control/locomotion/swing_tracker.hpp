@@ -1,0 +1,62 @@
+// SPDX-License-Identifier: MIT
+// The feet between contacts: which foot stands, where a swinging foot's reference goes (from its measured liftoff
+// position to its touchdown target, retargeted without jumps while the target moves) and when a foot touches down.
+#pragma once
+
+#include <array>
+
+#include "control/core/messages/contact_plan.hpp"
+#include "control/core/messages/mpc_plan.hpp"
+#include "control/core/robot_dims.hpp"
+#include "control/wbc/swing_trajectory.hpp"
+
+namespace strider::locomotion {
+
+/// Parameters of the swing reference.
+struct SwingConfig {
+  double height_m = 0.08;         ///< apex of the swing above the higher end [m]
+  double sink_m = 0.01;           ///< the reference ends this far below the surface [m]
+  double freeze_fraction = 0.8;   ///< the touchdown target is frozen for the last (1 - this) of a swing
+};
+
+/// One foot's reference for the whole-body controller at one tick (world frame W).
+struct FootTarget {
+  bool stance = true;
+  double yaw = 0.0;                     ///< heading of the contact (swing: of the next contact) [rad]
+  core::Vec3 p = core::Vec3::Zero();    ///< sole position reference [m]
+  core::Vec3 v = core::Vec3::Zero();    ///< [m/s]
+  core::Vec3 a = core::Vec3::Zero();    ///< [m/s^2]
+  bool touched_down = false;            ///< this tick ended a swing (the foot stands at `p`)
+};
+
+/// Per-foot swing state across ticks. A foot in stance holds its measured sole; at liftoff its swing starts from the
+/// measured sole toward the touchdown target: the planner's next contact of the foot, moved in x-y to the MPC's
+/// foothold when the MPC plan covers the touchdown (its x-y tracking is deliberately light, paper Sec. IV-A.2). While
+/// less than `freeze_fraction` of the swing has passed, a moved target or touchdown time re-plans the x-y path from
+/// the current reference (SwingPathXY: continuous position, velocity, acceleration); after it the target holds.
+class SwingTracker {
+ public:
+  /// @rt init-only
+  void Init(const SwingConfig& config) noexcept { cfg_ = config; }
+
+  /// The reference of `foot` at time t [s].
+  /// @param planned  the contact plan the feet follow (sorted by touchdown)
+  /// @param mpc_plan the newest usable MPC plan, or nullptr
+  /// @param p_now    measured sole position of the foot [m], W
+  /// @rt safe
+  FootTarget Update(int foot, double t, const core::ContactPlan& planned, const core::MpcPlan* mpc_plan,
+                    const core::Vec3& p_now) noexcept;
+
+ private:
+  struct Foot {
+    bool prev_stance = true;
+    bool started = false;  // the swing's x-y path was started (at the first swing tick)
+    core::Vec3 liftoff = core::Vec3::Zero();
+    core::Vec3 target = core::Vec3::Zero();
+    wbc::SwingPathXY xy;
+  };
+  SwingConfig cfg_;
+  std::array<Foot, core::kNumFeet> feet_{};
+};
+
+}  // namespace strider::locomotion
