@@ -1,5 +1,8 @@
 # SPDX-License-Identifier: MIT
-# Offline tools (plots, CAN-side simulator, jitter tool).
+# Offline tools (plots, CAN-side simulator, jitter tool) and strider-ctl, the operator's command line.
 
 # ---- [can] (issue 7): strider-busim, the CAN-side simulator (tools/busim) ----
 add_subdirectory(busim)
+
+# ---- [ops]: strider-ctl over LCM (tools/ctl) ----
+add_subdirectory(ctl)
