@@ -16,6 +16,7 @@
 #include <deque>
 #include <functional>
 #include <optional>
+#include <regex>
 #include <string>
 #include <thread>
 #include <vector>
@@ -39,6 +40,7 @@ void OnSignal(int) { g_interrupted = 1; }
 constexpr int kExitFailed = 1;
 constexpr int kExitInterrupted = 130;
 constexpr double kHeartbeatPeriodS = 0.1;  // 5 per heartbeat timeout of the robot (0.5 s)
+constexpr double kStatusListenS = 0.1;     // status: listening after the first telemetry [s]
 constexpr double kSettleS = 5.0;           // stop / stand / estop: longest wait for the mode after the ack [s]
 
 const char* const kSummary =
@@ -102,7 +104,7 @@ bool RefusedByRobot(const std::vector<strider_lcm::event_t>& events, const Opera
     if (e.kind == strider_lcm::event_t::KIND_COMMAND_REJECTED &&
         static_cast<std::uint64_t>(e.command_sender) == client.sender() &&
         static_cast<std::uint64_t>(e.command_seq) >= sent.seq) {
-      *why = e.text.empty() ? hal::lcm::ToString(static_cast<core::RejectReason>(e.code)) : e.text;
+      *why = hal::lcm::ToString(static_cast<core::RejectReason>(e.code));
       return true;
     }
   return false;
@@ -161,6 +163,8 @@ int Status(const Context& c) {
   const auto key = KeyFor(c, false);
   OperatorClient client(c.url, key ? &*key : nullptr);
   if (!client.WaitForState(c.timeout_s)) return NoAnswer(c, "telemetry");
+  const std::int64_t t0 = MonotonicNowNs();
+  while (Seconds(t0) < kStatusListenS) client.Spin(10);  // a few more samples: the link rate
   std::printf("%s\n", FormatStatus(client.state(), client.health()).c_str());
   return 0;
 }
@@ -354,7 +358,7 @@ int Record(const Context& c) {
       if (log->writeEvent(&ev) == 0) ++n; else ++errors;
     }
   } writer{&log};
-  client.handle().subscribe(".*", &Writer::On, &writer);
+  client.handle().subscribe(c.cli->str("--channels"), &Writer::On, &writer);
   const double duration = c.cli->num("--duration");
   const std::int64_t t0 = MonotonicNowNs();
   while (writer.n == 0 && Seconds(t0) < c.timeout_s && !g_interrupted) client.Spin(20);
@@ -373,12 +377,14 @@ int Replay(const Context& c) {
   ::lcm::LCM lcm(c.url);
   if (!lcm.good()) throw core::ConfigError("--lcm-url '" + c.url + "': LCM cannot open it");
   const double speed = c.cli->num("--speed");
-  std::int64_t first_us = 0;
+  const std::regex channels(c.cli->str("--channels"));
+  std::int64_t first_us = -1;
   const auto start = std::chrono::steady_clock::now();
   std::uint64_t n = 0;
   while (const ::lcm::LogEvent* e = log.readNextEvent()) {
     if (g_interrupted) break;
-    if (n == 0) first_us = e->timestamp;
+    if (!std::regex_match(e->channel, channels)) continue;
+    if (first_us < 0) first_us = e->timestamp;
     const auto due = start + std::chrono::microseconds(static_cast<std::int64_t>(
                                  static_cast<double>(e->timestamp - first_us) / speed));
     std::this_thread::sleep_until(due);
@@ -406,6 +412,7 @@ int Main(int argc, char** argv) {
                 120.0);
   cli.AddDouble("--duration", 0.0, 86400.0, "vel, record: run this long [s] (0: until Ctrl-C)", 0.0);
   cli.AddDouble("--speed", 0.01, 100.0, "replay: speed factor", 1.0);
+  cli.AddString("--channels", "REGEX", "record, replay: only the channels matching this regular expression", ".*");
   cli.AddSwitch("--heartbeat", "watch: send heartbeats (keeps a walk alive; needs --key)");
   cli.AddSwitch("--quiet", "print only errors and the final status line");
 
@@ -426,6 +433,12 @@ int Main(int argc, char** argv) {
   c.url = cli.str("--lcm-url");
   c.timeout_s = cli.num("--timeout");
   c.quiet = cli.on("--quiet");
+  try {
+    (void)std::regex(cli.str("--channels"));
+  } catch (const std::regex_error& e) {
+    throw UsageError{"strider-ctl: --channels '" + cli.str("--channels") + "' is not a regular expression (" +
+                     e.what() + ")"};
+  }
   const auto none = [&]() {
     if (!c.args.empty()) throw UsageError{"strider-ctl " + c.cmd + ": takes no arguments (got '" + c.args[0] + "')"};
   };

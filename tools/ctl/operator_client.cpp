@@ -131,9 +131,15 @@ void OperatorClient::OnEvent(const ::lcm::ReceiveBuffer* rb, const std::string&)
 LinkHealth OperatorClient::health() const {
   LinkHealth h = health_;
   const std::int64_t now = MonotonicNowNs();
+  // Intervals between the arrivals of the last second, over their span.
+  std::int64_t first = 0;
   std::size_t n = 0;
-  for (const std::int64_t t : rx_times_ns_) n += now - t <= 1'000'000'000 ? 1 : 0;
-  h.rate_hz = static_cast<double>(n);
+  for (const std::int64_t t : rx_times_ns_) {
+    if (now - t > 1'000'000'000) continue;
+    if (n++ == 0) first = t;
+  }
+  h.rate_hz = n >= 2 && state_rx_ns_ > first ? static_cast<double>(n - 1) * 1e9 / static_cast<double>(state_rx_ns_ - first)
+                                             : 0.0;
   h.age_s = have_state_ ? static_cast<double>(now - state_rx_ns_) * 1e-9 : -1.0;
   return h;
 }

@@ -24,7 +24,7 @@ namespace strider::tools::ctl {
 
 /// Link health as seen by the operator.
 struct LinkHealth {
-  double rate_hz = 0.0;          ///< telemetry messages received over the last second
+  double rate_hz = 0.0;          ///< telemetry rate over the last second (0 before two messages)
   double age_s = -1.0;           ///< since the newest telemetry arrived (-1: none yet)
   double latency_ms = 0.0;       ///< arrival minus the robot's stamp (includes any clock offset between hosts)
   std::uint64_t received = 0;    ///< telemetry messages

@@ -98,12 +98,15 @@ int Main(int argc, char** argv) {
     while (link.TakeCommand(&c)) {
       ++taken;
       if (rec != nullptr)
-        std::fprintf(rec, "{\"kind\": \"%s\", \"seq\": %llu, \"cycle\": %llu, \"a\": %.6g, \"b\": %.6g, \"c\": %.6g}\n",
-                     ToString(c.kind), static_cast<unsigned long long>(c.seq),
+        std::fprintf(rec,
+                     "{\"kind\": \"%s\", \"sender\": %llu, \"seq\": %llu, \"cycle\": %llu, \"a\": %.6g, "
+                     "\"b\": %.6g, \"c\": %.6g}\n",
+                     ToString(c.kind), static_cast<unsigned long long>(c.sender), static_cast<unsigned long long>(c.seq),
                      static_cast<unsigned long long>(cycle),
                      c.kind == OperatorCommandKind::kVelocity ? c.vx_mps : c.goal_x_m,
                      c.kind == OperatorCommandKind::kVelocity ? c.vy_mps : c.goal_y_m,
                      c.kind == OperatorCommandKind::kVelocity ? c.wz_radps : c.goal_yaw_rad);
+      if (rec != nullptr) std::fflush(rec);
       const bool walkable = r.mode == OperatorMode::kStand || r.mode == OperatorMode::kWalk;
       switch (c.kind) {
         case OperatorCommandKind::kEstop:

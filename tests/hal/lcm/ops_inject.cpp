@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 // ops_inject: publishes the bad commands of strider-ctl's end-to-end test on STRIDER_COMMAND: a replay (one signed
-// stand, its bytes sent twice), malformed bytes (too short, too long), a stale and an out-of-range command.
+// stand, its bytes sent twice: the first is valid and taken, the second rejected), malformed bytes (too short, too
+// long), a stale and an out-of-range command.
 #include <lcm/lcm-cpp.hpp>
 
 #include <string>
@@ -23,13 +24,14 @@ int Main(int argc, char** argv) {
   const Key key = LoadKeyFile(cli.str("--key"));
   ::lcm::LCM lcm(cli.str("--lcm-url"));
   if (!lcm.good()) throw core::ConfigError("--lcm-url: LCM cannot open it");
+  const std::string what = cli.str("--what");
   core::OperatorCommand c;
-  c.sender = 0x1a2b3c4d;
+  // One sender per kind of injection (0x1a2b3c40 + 0..3), so that each run starts its own sequence.
+  c.sender = 0x1a2b3c40 + (what == "replay" ? 0 : what == "malformed" ? 1 : what == "stale" ? 2 : 3);
   c.seq = 1;
   c.stamp_us = RealtimeNowUs();
   c.kind = core::OperatorCommandKind::kStand;
   std::vector<std::uint8_t> b(kMaxSignedBytes);
-  const std::string what = cli.str("--what");
   if (what == "stale") c.stamp_us -= 2'000'000;
   if (what == "out_of_range") {
     c.kind = core::OperatorCommandKind::kWalkToGoal;
