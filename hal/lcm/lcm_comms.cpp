@@ -109,27 +109,7 @@ void LcmComms::SpinOnce(int timeout_ms) {
   core::StateTelemetry s;
   while (link_.PopTelemetry(&s)) PublishTelemetry(s);
   core::OperatorEvent e;
-  while (link_.PopEvent(&e)) {
-    std::string text;
-    switch (e.kind) {
-      case core::OperatorEventKind::kModeChange:
-        text = std::string("mode ") + ToString(static_cast<core::OperatorMode>(e.value)) + " -> " +
-               ToString(static_cast<core::OperatorMode>(e.code));
-        break;
-      case core::OperatorEventKind::kCommandRejected:
-        text = std::string("command rejected: ") + ToString(static_cast<RejectReason>(e.code));
-        break;
-      case core::OperatorEventKind::kCommandAccepted:
-        text = std::string("command applied: ") + ToString(static_cast<core::OperatorCommandKind>(e.code));
-        break;
-      case core::OperatorEventKind::kFault: text = "fault " + std::to_string(e.code); break;
-      case core::OperatorEventKind::kHeartbeatLost: text = "heartbeat lost: stopping"; break;
-      case core::OperatorEventKind::kObstaclesStale: text = "obstacle data stale"; break;
-      case core::OperatorEventKind::kGoalReached: text = "goal reached"; break;
-      case core::OperatorEventKind::kNone: break;
-    }
-    PublishEvent(e, text);
-  }
+  while (link_.PopEvent(&e)) PublishEvent(e);
 }
 
 void LcmComms::OnCommand(const ::lcm::ReceiveBuffer* rb, const std::string& channel) {
@@ -156,7 +136,7 @@ void LcmComms::OnCommand(const ::lcm::ReceiveBuffer* rb, const std::string& chan
     e.t_s = LinkTime();
     e.command_sender = cmd.sender;
     e.command_seq = cmd.seq;
-    PublishEvent(e, "command rejected: queue_full");
+    PublishEvent(e);
     return;
   }
   link_.NoteHeartbeat();  // an accepted command proves the link as well as a heartbeat
@@ -171,7 +151,7 @@ void LcmComms::Accepted(const core::OperatorCommand& cmd) {
   e.t_s = LinkTime();
   e.command_sender = cmd.sender;
   e.command_seq = cmd.seq;
-  PublishEvent(e, std::string("command accepted by the link: ") + ToString(cmd.kind));
+  PublishEvent(e);
 }
 
 void LcmComms::OnObstacles(const ::lcm::ReceiveBuffer* rb, const std::string& channel) {
@@ -203,14 +183,14 @@ void LcmComms::Reject(bool command, RejectReason reason, const std::uint8_t* dat
   if (reject_budget_ < 1.0) return;
   reject_budget_ -= 1.0;
   core::OperatorEvent e;
-  e.kind = core::OperatorEventKind::kCommandRejected;
+  e.kind = command ? core::OperatorEventKind::kCommandRejected : core::OperatorEventKind::kObstaclesRejected;
   e.code = static_cast<std::int32_t>(reason);
   e.t_s = LinkTime();
   if (n >= 32) {  // fingerprint, utime, sender_id, seq
     e.command_sender = static_cast<std::uint64_t>(GetI64(data + 16));
     e.command_seq = static_cast<std::uint64_t>(GetI64(data + 24));
   }
-  PublishEvent(e, std::string(command ? "command" : "obstacles") + " rejected: " + ToString(reason));
+  PublishEvent(e);
 }
 
 void LcmComms::Publish(const char* channel, const void* data, int n) {
@@ -296,7 +276,7 @@ void LcmComms::PublishTelemetry(const core::StateTelemetry& s) {
   }
 }
 
-void LcmComms::PublishEvent(const core::OperatorEvent& e, const std::string& text) {
+void LcmComms::PublishEvent(const core::OperatorEvent& e) {
   strider_lcm::event_t m{};
   m.utime = RealtimeNowUs();
   m.boot_id = static_cast<std::int64_t>(boot_id_);
@@ -308,8 +288,8 @@ void LcmComms::PublishEvent(const core::OperatorEvent& e, const std::string& tex
   m.cycle = static_cast<std::int64_t>(e.cycle);
   m.command_sender = static_cast<std::int64_t>(e.command_sender);
   m.command_seq = static_cast<std::int64_t>(e.command_seq);
-  m.text = text;
-  std::uint8_t buf[1024];
+  std::uint8_t buf[256];
+  static_assert(sizeof buf >= 8 + 8 + 8 + 8 + 1 + 4 + 8 + 8 + 8 + 8 + 8, "event_t is fixed-size");
   const int n = m.encode(buf, 0, static_cast<int>(sizeof buf));
   if (n > 0) {
     Publish(kEventChannel, buf, n);

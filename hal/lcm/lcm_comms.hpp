@@ -79,7 +79,7 @@ class LcmComms {
   void Accepted(const core::OperatorCommand& cmd);
   void Publish(const char* channel, const void* data, int n);
   void PublishTelemetry(const core::StateTelemetry& s);
-  void PublishEvent(const core::OperatorEvent& e, const std::string& text);
+  void PublishEvent(const core::OperatorEvent& e);
   void Log(const std::string& channel, const void* data, int n);
   double LinkTime() const noexcept;
 

@@ -248,7 +248,9 @@ core::RejectReason MessageVerifier::Authenticate(std::string_view channel, const
 
 core::RejectReason MessageVerifier::CheckTime(std::int64_t stamp_us, std::int64_t now_us,
                                               double max_age_s) const noexcept {
-  const double age_s = static_cast<double>(now_us - stamp_us) * 1e-6;
+  // In double: any two int64 stamps (a hostile one included) subtract without overflow; microsecond stamps of
+  // this century are exact in a double.
+  const double age_s = (static_cast<double>(now_us) - static_cast<double>(stamp_us)) * 1e-6;
   if (age_s > max_age_s || stamp_us < start_us_) return RejectReason::kStale;
   if (-age_s > limits_.max_future_s) return RejectReason::kFuture;
   return RejectReason::kNone;

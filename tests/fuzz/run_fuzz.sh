@@ -1,13 +1,20 @@
 #!/usr/bin/env bash
 # SPDX-License-Identifier: MIT
 # Builds the libFuzzer targets with clang in WORK_DIR and runs each from a seed corpus.
-#   run_fuzz.sh SOURCE_DIR WORK_DIR SECONDS [RUNS]
+#   run_fuzz.sh SOURCE_DIR WORK_DIR SECONDS [RUNS [SET]]
+# SET: can (default: frame decoder, topology parser) or ops (operator link: command and obstacle verifiers, the
+# robot's messages as strider-ctl handles them).
 # With RUNS (the CTest), each target runs that many inputs from a fixed seed (-seed=1), so a CI result does not depend
 # on how fast the machine is; SECONDS is then only a guard. Without RUNS it fuzzes for SECONDS with a random seed
 # (exploration: tests/fuzz/run_fuzz.sh . /tmp/fuzz 600).
 # Exit 0 pass, 1 a fuzzer found a crash (its reproducer is in WORK_DIR/artifacts), 77 skipped (no clang).
 set -euo pipefail
-src=$1 work=$2 secs=${3:-20} runs=${4:-}
+src=$1 work=$2 secs=${3:-20} runs=${4:-} set=${5:-can}
+case "$set" in
+  can) targets=(fuzz_topology_parser fuzz_frame_decoder) ;;
+  ops) targets=(fuzz_command_verifier fuzz_obstacle_verifier fuzz_robot_messages) ;;
+  *) echo "run_fuzz.sh: SET must be can or ops (got '$set')" >&2; exit 2 ;;
+esac
 cxx=$(command -v clang++ || command -v clang++-14 || true)
 if [[ -z "$cxx" ]]; then
   echo "fuzz: SKIP: clang++ (with libFuzzer) is not installed (apt-get install clang)"
@@ -16,12 +23,21 @@ fi
 mkdir -p "$work"
 cmake -S "$src/tests/fuzz/standalone" -B "$work/build" -G Ninja -DCMAKE_CXX_COMPILER="$cxx" \
   -DCMAKE_BUILD_TYPE=RelWithDebInfo >"$work/configure.log" 2>&1 || { cat "$work/configure.log"; exit 1; }
-cmake --build "$work/build" -j2 >"$work/build.log" 2>&1 || { tail -40 "$work/build.log"; exit 1; }
+build_targets=()
+for t in "${targets[@]}"; do build_targets+=(--target "$t"); done
+[[ $set == ops ]] && build_targets+=(--target fuzz_seed_writer)
+cmake --build "$work/build" -j2 "${build_targets[@]}" >"$work/build.log" 2>&1 || { tail -40 "$work/build.log"; exit 1; }
 
 # Seeds: the shipped topologies; frames as [bus, length, wire image] records (a reply, an FD IMU frame, a bus-off
 # error frame, a short frame).
-rm -rf "$work/corpus_topology" "$work/corpus_frames" "$work/artifacts"
-mkdir -p "$work/corpus_topology" "$work/corpus_frames" "$work/artifacts"
+rm -rf "$work/corpus_topology" "$work/corpus_frames" "$work/corpus_commands" "$work/corpus_obstacles" \
+  "$work/corpus_robot" "$work/artifacts"
+mkdir -p "$work/corpus_topology" "$work/corpus_frames" "$work/corpus_commands" "$work/corpus_obstacles" \
+  "$work/corpus_robot" "$work/artifacts"
+# Operator link: valid messages of every kind, signed with each target's key (fuzz_seed_writer.cpp).
+if [[ $set == ops ]]; then
+  "$work/build/fuzz_seed_writer" "$work/corpus_commands" "$work/corpus_obstacles" "$work/corpus_robot" || exit 1
+fi
 cp "$src"/firmware/params/can_topology*.yaml "$work/corpus_topology/"
 frame16() { printf "\\x$1\\x10$2\\x00\\x00\\x00\\x08\\x00\\x00\\x00$3"; }
 frame16 00 '\x02\x01' '\x82\x80\x00\x80\x08\x00\x4b\x00' >"$work/corpus_frames/reply"
@@ -34,11 +50,15 @@ printf '\x00\x07\x02\x01\x00\x00\x06' >"$work/corpus_frames/short"
 printf 'buses:\n  - {name: can0, [a, b]: 1}\n' >"$work/corpus_topology/regress_seq_key"
 printf '{k: v}: 2\n' >"$work/corpus_topology/regress_map_key"
 fail=0
-for t in fuzz_topology_parser fuzz_frame_decoder; do
-  # The frame decoder is ~30x faster per input than the YAML parser, so it gets 30x the runs.
+for t in "${targets[@]}"; do
+  # The frame decoder is ~30x faster per input than the YAML parser, so it gets 30x the runs; the operator-link
+  # decoders (an HMAC and a fixed-size decode per input) 10x.
   n=$runs
   [[ $t == fuzz_frame_decoder ]] && corpus="$work/corpus_frames" && n=${runs:+$((runs * 30))}
   [[ $t == fuzz_topology_parser ]] && corpus="$work/corpus_topology"
+  [[ $t == fuzz_command_verifier ]] && corpus="$work/corpus_commands" && n=${runs:+$((runs * 10))}
+  [[ $t == fuzz_obstacle_verifier ]] && corpus="$work/corpus_obstacles" && n=${runs:+$((runs * 10))}
+  [[ $t == fuzz_robot_messages ]] && corpus="$work/corpus_robot" && n=${runs:+$((runs * 10))}
   limit=(-max_total_time="$secs")
   [[ -n "$n" ]] && limit=(-runs="$n" -seed=1 -max_total_time="$secs")
   echo "fuzz: $t: ${n:+$n runs from seed 1, }at most ${secs} s"

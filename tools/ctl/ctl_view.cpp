@@ -2,6 +2,7 @@
 // Text formatting of telemetry and events for strider-ctl status / watch.
 #include "tools/ctl/ctl_view.hpp"
 
+#include <cmath>
 #include <cstdarg>
 #include <cstdio>
 #include <sstream>
@@ -25,13 +26,10 @@ __attribute__((format(printf, 1, 2))) std::string F(const char* fmt, ...) {
 
 std::string Rejected(const std::int64_t* counts) {
   std::string out;
-  std::int64_t total = 0;
-  for (int i = 1; i < strider_lcm::telemetry_t::NUM_REJECT_REASONS; ++i) {
-    if (counts[i] == 0) continue;
-    total += counts[i];
-    out += F(" %s=%lld", hal::lcm::ToString(static_cast<core::RejectReason>(i)), static_cast<long long>(counts[i]));
-  }
-  return total == 0 ? " none" : out;
+  for (int i = 1; i < strider_lcm::telemetry_t::NUM_REJECT_REASONS; ++i)
+    if (counts[i] != 0)
+      out += F(" %s=%lld", hal::lcm::ToString(static_cast<core::RejectReason>(i)), static_cast<long long>(counts[i]));
+  return out.empty() ? " none" : out;
 }
 
 }  // namespace
@@ -68,8 +66,37 @@ std::string FormatStatus(const strider_lcm::telemetry_t& s, const LinkHealth& h)
   return line;
 }
 
+std::string EventText(const strider_lcm::event_t& e) {
+  using E = strider_lcm::event_t;
+  const auto reason = [&] {
+    return e.code > 0 && e.code < static_cast<int>(core::RejectReason::kCount)
+               ? hal::lcm::ToString(static_cast<core::RejectReason>(e.code))
+               : "?";
+  };
+  const auto kind = [](std::int32_t k) {
+    return k >= 0 && k < core::kNumOperatorCommandKinds ? hal::lcm::ToString(static_cast<core::OperatorCommandKind>(k))
+                                                        : "?";
+  };
+  switch (e.kind) {
+    case E::KIND_MODE_CHANGE:
+      return "mode " + ModeName(static_cast<std::int8_t>(std::isfinite(e.value) && std::fabs(e.value) < 128 ? e.value : -1)) +
+             " -> " + ModeName(static_cast<std::int8_t>(e.code >= -128 && e.code < 128 ? e.code : -1));
+    case E::KIND_FAULT:
+      return "fault " + (e.code > 0 && e.code < static_cast<int>(core::FaultId::kCount)
+                             ? std::string(core::ToString(static_cast<core::FaultId>(e.code)))
+                             : F("%d", e.code)) + F(" (value %g)", e.value);
+    case E::KIND_COMMAND_ACCEPTED: return std::string("command accepted: ") + kind(e.code);
+    case E::KIND_COMMAND_REJECTED: return std::string("command rejected: ") + reason();
+    case E::KIND_HEARTBEAT_LOST: return F("heartbeat lost (%.2f s): stopping", e.value);
+    case E::KIND_OBSTACLES_STALE: return F("obstacle data stale (%.2f s old)", e.value);
+    case E::KIND_GOAL_REACHED: return F("goal reached (%.3f m)", e.value);
+    case E::KIND_OBSTACLES_REJECTED: return std::string("obstacles rejected: ") + reason();
+    default: return F("event kind %d code %d", e.kind, e.code);
+  }
+}
+
 std::string FormatEvent(const strider_lcm::event_t& e) {
-  return F("[%9.3f] ", e.t) + (e.text.empty() ? F("event kind=%d code=%d", e.kind, e.code) : e.text.substr(0, 100)) +
+  return F("[%9.3f] ", e.t) + EventText(e) +
          (e.command_seq != 0 ? F(" (seq %lld)", static_cast<long long>(e.command_seq)) : std::string());
 }
 

@@ -18,7 +18,9 @@ std::string FaultNames(std::int64_t fault_mask);
 std::string ModeName(std::int8_t mode);
 /// One line: mode, pose, goal and distance, faults, heartbeat, link.
 std::string FormatStatus(const strider_lcm::telemetry_t& s, const LinkHealth& h);
-/// One line for an event.
+/// What an event says, from its kind and code.
+std::string EventText(const strider_lcm::event_t& e);
+/// One line for an event: loop time, text, the command's seq.
 std::string FormatEvent(const strider_lcm::event_t& e);
 /// The watch screen (plain text, lines separated by '\n', at most 80 columns), newest events last.
 std::string RenderWatch(const strider_lcm::telemetry_t* s, const LinkHealth& h, const std::deque<std::string>& events,

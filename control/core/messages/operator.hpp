@@ -133,6 +133,7 @@ enum class OperatorEventKind : std::uint8_t {
   kHeartbeatLost = 5,    ///< value = heartbeat age [s]
   kObstaclesStale = 6,   ///< value = obstacle age [s]
   kGoalReached = 7,      ///< value = final distance to the goal [m]
+  kObstaclesRejected = 8,  ///< an obstacle message not acted on: code = RejectReason
 };
 
 /// A discrete event (RT loop or link), published once.
