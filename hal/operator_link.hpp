@@ -5,6 +5,7 @@
 // reaches these methods: what the RT loop takes here has already been accepted.
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <limits>
 
@@ -35,6 +36,26 @@ class OperatorLink {
   /// Hands one event to the link (mode change, fault, command applied or refused). A full ring drops it and counts
   /// it. @rt safe
   virtual void PublishEvent(const core::OperatorEvent& event) noexcept = 0;
+};
+
+/// The telemetry decimation of every OperatorLink: of the samples offered, keeps one per period of the loop clock,
+/// on a fixed grid from the first kept one (a sample that comes more than a period late restarts the grid).
+class TelemetryRate {
+ public:
+  static constexpr double kDefaultHz = 200.0;
+  /// @param rate_hz kept samples per second of the loop clock, in [1, 1000] @rt init-only
+  explicit TelemetryRate(double rate_hz = kDefaultHz) noexcept
+      : period_ns_(static_cast<std::int64_t>(std::llround(1e9 / rate_hz))) {}
+  /// Whether the sample offered at now_ns is kept. @rt safe
+  bool Keep(std::int64_t now_ns) noexcept {
+    if (now_ns < next_ns_) return false;
+    next_ns_ = next_ns_ + period_ns_ > now_ns ? next_ns_ + period_ns_ : now_ns + period_ns_;
+    return true;
+  }
+
+ private:
+  std::int64_t period_ns_;
+  std::int64_t next_ns_ = OperatorLink::kNever;
 };
 
 }  // namespace strider::hal

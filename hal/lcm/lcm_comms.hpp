@@ -29,7 +29,7 @@ namespace strider::hal::lcm {
 struct CommsConfig {
   std::string url = kDefaultUrl;  ///< LCM provider URL (--lcm-url)
   std::string key_file;           ///< per-robot key (LoadKeyFile); empty: no key, every command is rejected
-  LinkLimits limits;
+  OperatorLimits limits;
   std::string log_file;           ///< LCM log of every message in and out (--lcm-log); empty: none
   int spin_timeout_ms = 2;        ///< longest wait for a message before the rings are drained [ms]
   double reject_events_per_s = 20.0;  ///< reject events published at most this often (all are counted)
@@ -47,6 +47,7 @@ struct LinkStats {
   std::uint64_t telemetry_drops = 0;  ///< RT side: ring full
   std::uint64_t event_drops = 0;      ///< RT side: ring full
   std::uint64_t log_errors = 0;       ///< LCM log writes that failed
+  /// Commands and obstacle messages rejected, all reasons. @rt worker
   std::uint64_t rejected_total() const noexcept;
 };
 
@@ -69,7 +70,9 @@ class LcmComms {
 
   /// @rt worker
   LinkStats stats() const noexcept;
+  /// Whether a key file was loaded (else every command is rejected with kNoKey). @rt worker
   bool has_key() const noexcept { return verifier_.has_key(); }
+  /// Random id of this start of the link, in every telemetry_t and event_t. @rt worker
   std::uint64_t boot_id() const noexcept { return boot_id_; }
 
  private:

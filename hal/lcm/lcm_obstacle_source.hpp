@@ -29,7 +29,7 @@ struct ObstacleArrival {
 class LcmObstacleSource final : public hal::ObstacleSource {
  public:
   /// @param loop_clock the RT loop's clock (read only from Read(), on the RT thread)
-  /// @param stale_s    staleness bound [s] (LinkLimits::obstacle_max_age_s)
+  /// @param stale_s    staleness bound [s] (OperatorLimits::obstacle_max_age_s)
   /// @param mono_now_ns CLOCK_MONOTONIC reader, the clock of ObstacleArrival::arrival_mono_ns (tests pass a fake)
   /// @rt init-only
   LcmObstacleSource(const hal::Clock& loop_clock, double stale_s, std::int64_t (*mono_now_ns)() noexcept) noexcept

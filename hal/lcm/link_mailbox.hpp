@@ -5,7 +5,6 @@
 #pragma once
 
 #include <atomic>
-#include <cmath>
 #include <cstdint>
 
 #include "control/core/messages/operator.hpp"
@@ -20,13 +19,12 @@ class LinkMailbox final : public hal::OperatorLink {
   static constexpr std::size_t kCommandSlots = 16;    ///< commands queued for the RT loop
   static constexpr std::size_t kTelemetrySlots = 64;  ///< 0.32 s of telemetry at 200 Hz
   static constexpr std::size_t kEventSlots = 64;
-  static constexpr double kDefaultTelemetryRateHz = 200.0;
 
   /// @param telemetry_rate_hz samples kept per second of the loop clock, in [1, 1000] @rt init-only
-  explicit LinkMailbox(double telemetry_rate_hz = kDefaultTelemetryRateHz) noexcept
-      : telemetry_period_ns_(static_cast<std::int64_t>(std::llround(1e9 / telemetry_rate_hz))) {}
+  explicit LinkMailbox(double telemetry_rate_hz = hal::TelemetryRate::kDefaultHz) noexcept
+      : telemetry_rate_(telemetry_rate_hz) {}
 
-  // ---- RT side (hal::OperatorLink) ----
+  // ---- RT side (hal::OperatorLink; every method @rt safe) ----
   void Poll(std::int64_t now_ns) noexcept override {
     now_ns_ = now_ns;
     if (estop_.Update()) estop_pending_ = true;
@@ -48,11 +46,7 @@ class LinkMailbox final : public hal::OperatorLink {
   }
   std::int64_t last_heartbeat_ns() const noexcept override { return last_heartbeat_ns_; }
   void PublishTelemetry(const core::StateTelemetry& state) noexcept override {
-    if (now_ns_ < next_telemetry_ns_) return;
-    // Stay on the telemetry grid; after a gap (no samples offered), restart it at this sample.
-    next_telemetry_ns_ = next_telemetry_ns_ + telemetry_period_ns_ > now_ns_ ? next_telemetry_ns_ + telemetry_period_ns_
-                                                                             : now_ns_ + telemetry_period_ns_;
-    (void)telemetry_.Push(state);
+    if (telemetry_rate_.Keep(now_ns_)) (void)telemetry_.Push(state);
   }
   void PublishEvent(const core::OperatorEvent& event) noexcept override { (void)events_.Push(event); }
 
@@ -69,17 +63,16 @@ class LinkMailbox final : public hal::OperatorLink {
   bool PopTelemetry(core::StateTelemetry* out) noexcept { return telemetry_.Pop(out); }
   /// @rt worker
   bool PopEvent(core::OperatorEvent* out) noexcept { return events_.Pop(out); }
-  /// Samples and events the RT side could not queue (ring full). @rt worker
+  /// Samples the RT side could not queue (ring full). @rt worker
   std::uint64_t telemetry_drops() const noexcept { return telemetry_.drops(); }
+  /// Events the RT side could not queue (ring full). @rt worker
   std::uint64_t event_drops() const noexcept { return events_.drops(); }
-  std::uint64_t heartbeats() const noexcept { return heartbeats_.load(std::memory_order_relaxed); }
 
  private:
   // RT-owned.
   std::int64_t now_ns_ = 0;
   std::int64_t last_heartbeat_ns_ = kNever;
-  std::int64_t next_telemetry_ns_ = kNever;
-  std::int64_t telemetry_period_ns_;
+  hal::TelemetryRate telemetry_rate_;
   std::uint64_t heartbeats_seen_ = 0;
   bool estop_pending_ = false;
   // Shared (each single-producer / single-consumer).

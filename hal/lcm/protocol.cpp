@@ -54,9 +54,6 @@ std::size_t SignAndEncode(Msg* msg, const Key& key, std::string_view channel, st
   return static_cast<std::size_t>(n);
 }
 
-constexpr double kPi = 3.14159265358979323846;
-
-bool Finite3(const double* v) noexcept { return std::isfinite(v[0]) && std::isfinite(v[1]) && std::isfinite(v[2]); }
 bool Zero3(const double* v) noexcept { return v[0] == 0.0 && v[1] == 0.0 && v[2] == 0.0; }
 
 }  // namespace
@@ -226,7 +223,7 @@ core::RejectReason ReplayGuard::Admit(std::uint64_t sender, std::uint64_t seq, s
   return RejectReason::kNone;
 }
 
-MessageVerifier::MessageVerifier(const Key* key, const LinkLimits& limits, std::int64_t start_us) noexcept
+MessageVerifier::MessageVerifier(const Key* key, const OperatorLimits& limits, std::int64_t start_us) noexcept
     : has_key_(key != nullptr),
       limits_(limits),
       start_us_(start_us),
@@ -321,56 +318,6 @@ core::RejectReason MessageVerifier::VerifyObstacles(std::string_view channel, co
   }
   if (const RejectReason r = CheckObstacleFields(msg.set, limits_); r != RejectReason::kNone) return r;
   *out = msg;
-  return RejectReason::kNone;
-}
-
-core::RejectReason CheckCommandFields(const core::OperatorCommand& c, const LinkLimits& l) noexcept {
-  using K = core::OperatorCommandKind;
-  const double goal[3] = {c.goal_x_m, c.goal_y_m, c.goal_yaw_rad};
-  const double vel[3] = {c.vx_mps, c.vy_mps, c.wz_radps};
-  if (!Finite3(goal) || !Finite3(vel)) return RejectReason::kNonFinite;
-  switch (c.kind) {
-    case K::kWalkToGoal:
-      if (std::fabs(c.goal_x_m) > l.goal_range_m || std::fabs(c.goal_y_m) > l.goal_range_m ||
-          std::fabs(c.goal_yaw_rad) > kPi || !Zero3(vel))
-        return RejectReason::kOutOfRange;
-      return RejectReason::kNone;
-    case K::kVelocity:
-      if (std::fabs(c.vx_mps) > l.max_vx_mps || std::fabs(c.vy_mps) > l.max_vy_mps ||
-          std::fabs(c.wz_radps) > l.max_wz_radps || !Zero3(goal))
-        return RejectReason::kOutOfRange;
-      return RejectReason::kNone;
-    case K::kStop:
-    case K::kStand:
-    case K::kEstop:
-    case K::kHeartbeat:
-      return Zero3(goal) && Zero3(vel) ? RejectReason::kNone : RejectReason::kOutOfRange;
-    case K::kNone:
-      break;
-  }
-  return RejectReason::kBadKind;
-}
-
-core::RejectReason CheckObstacleFields(const core::ObstacleSet& set, const LinkLimits& l) noexcept {
-  if (set.count < 0 || set.count > core::kMaxObstacles) return RejectReason::kOutOfRange;
-  for (int i = 0; i < set.count; ++i) {
-    const core::ObstacleState& o = set.obstacle[static_cast<std::size_t>(i)];
-    if (!o.p_WO.allFinite() || !o.v_WO.allFinite() || !o.size.allFinite()) return RejectReason::kNonFinite;
-    if (o.p_WO.cwiseAbs().maxCoeff() > l.obstacle_range_m || o.v_WO.cwiseAbs().maxCoeff() > l.obstacle_max_speed_mps)
-      return RejectReason::kOutOfRange;
-    // Used size entries in (0, max]; unused ones exactly 0.
-    int used = 0;
-    switch (o.shape) {
-      case core::ShapeType::kSphere: used = 1; break;
-      case core::ShapeType::kCylinder: used = 2; break;
-      case core::ShapeType::kBox: used = 3; break;
-      default: return RejectReason::kBadKind;
-    }
-    for (int k = 0; k < 3; ++k) {
-      const double s = o.size(k);
-      if (k < used ? !(s > 0.0 && s <= l.obstacle_max_size_m) : s != 0.0) return RejectReason::kOutOfRange;
-    }
-  }
   return RejectReason::kNone;
 }
 

@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: MIT
 // The operator link's wire protocol as pure functions, shared by the robot (hal/lcm/lcm_comms) and strider-ctl:
 // channel names, the key file, HMAC-SHA256 signing and constant-time verification, the replay table, field bounds
-// and a reject reason for every message that is not acted on. No LCM runtime calls here (only the generated
+// (hal/operator_limits.hpp) and a reject reason for every message that is not acted on. No LCM runtime calls here (only the generated
 // encoders), and time comes in as an argument, so every rule is testable and fuzzable on its own.
 #pragma once
 
@@ -13,6 +13,7 @@
 
 #include "control/core/messages/obstacle.hpp"
 #include "control/core/messages/operator.hpp"
+#include "hal/operator_limits.hpp"
 
 namespace strider::hal::lcm {
 
@@ -43,21 +44,6 @@ void CreateKeyFile(const std::string& path);
 /// HMAC-SHA256(key, channel || 0x00 || data[0, n)), libsodium (no allocation). @rt worker
 void ComputeMac(const Key& key, std::string_view channel, const std::uint8_t* data, std::size_t n,
                 std::uint8_t mac[kMacBytes]) noexcept;
-
-/// Acceptance bounds. Times are compared on the robot's CLOCK_REALTIME: the operator station and perception must
-/// be synchronised to it well within the window (same host, or NTP/PTP).
-struct LinkLimits {
-  double max_age_s = 0.5;          ///< a command stamped earlier than now - max_age_s is stale [s]
-  double max_future_s = 0.25;      ///< a stamp later than now + max_future_s is rejected [s]
-  double goal_range_m = 20.0;      ///< |goal x|, |goal y| from the world origin (where the robot started) [m]
-  double max_vx_mps = 0.4;         ///< |vx| [m/s]
-  double max_vy_mps = 0.2;         ///< |vy| [m/s]
-  double max_wz_radps = 0.5;       ///< |wz| [rad/s]
-  double obstacle_max_age_s = 0.5; ///< obstacle data older than this (from its measurement stamp) is stale [s]
-  double obstacle_range_m = 50.0;  ///< |position| per axis [m]
-  double obstacle_max_speed_mps = 5.0;  ///< |velocity| per axis [m/s]
-  double obstacle_max_size_m = 5.0;     ///< each size value (radius, height, half extent) in (0, this] [m]
-};
 
 /// Names of the enumerations as they appear in events, telemetry views and test output. @rt safe
 const char* ToString(core::RejectReason r) noexcept;
@@ -116,14 +102,14 @@ class MessageVerifier {
   /// @param start_us robot time the link started [us since the epoch]: anything stamped earlier is stale (no
   ///                 replay across restarts of the robot)
   /// @rt init-only
-  MessageVerifier(const Key* key, const LinkLimits& limits, std::int64_t start_us) noexcept;
+  MessageVerifier(const Key* key, const OperatorLimits& limits, std::int64_t start_us) noexcept;
   /// A command_t received on `channel`. kNone: *out holds the command (arrival_ns 0). @rt worker
   core::RejectReason VerifyCommand(std::string_view channel, const std::uint8_t* data, std::size_t n,
                                    std::int64_t now_us, core::OperatorCommand* out) noexcept;
   /// An obstacles_t received on `channel`. kNone: *out holds it (set.t 0). @rt worker
   core::RejectReason VerifyObstacles(std::string_view channel, const std::uint8_t* data, std::size_t n,
                                      std::int64_t now_us, ObstacleMessage* out) noexcept;
-  const LinkLimits& limits() const noexcept { return limits_; }
+  const OperatorLimits& limits() const noexcept { return limits_; }
   bool has_key() const noexcept { return has_key_; }
 
  private:
@@ -133,16 +119,10 @@ class MessageVerifier {
 
   Key key_{};
   bool has_key_ = false;
-  LinkLimits limits_;
+  OperatorLimits limits_;
   std::int64_t start_us_;
   ReplayGuard replay_;
 };
-
-/// Bounds of a decoded command (kind known, every field finite and inside LinkLimits, unused fields 0). The
-/// scripted link of lockstep tests applies the same rule. @rt safe
-core::RejectReason CheckCommandFields(const core::OperatorCommand& cmd, const LinkLimits& limits) noexcept;
-/// Bounds of a decoded obstacle set (count, shapes, sizes, positions, velocities). @rt safe
-core::RejectReason CheckObstacleFields(const core::ObstacleSet& set, const LinkLimits& limits) noexcept;
 
 /// The robot's CLOCK_REALTIME [us since the epoch] (the clock of every stamp). @rt safe
 std::int64_t RealtimeNowUs() noexcept;

@@ -29,7 +29,7 @@ std::int64_t BigEndian64(const std::uint8_t* p) {
   return static_cast<std::int64_t>(v);
 }
 
-void CheckAccepted(const strider::core::OperatorCommand& c, const lcmp::LinkLimits& l) {
+void CheckAccepted(const strider::core::OperatorCommand& c, const strider::hal::OperatorLimits& l) {
   Require(c.kind >= OperatorCommandKind::kWalkToGoal && c.kind <= OperatorCommandKind::kHeartbeat);
   Require(c.sender != 0 && c.seq != 0);
   const double f[6] = {c.goal_x_m, c.goal_y_m, c.goal_yaw_rad, c.vx_mps, c.vy_mps, c.wz_radps};
@@ -47,7 +47,7 @@ void CheckAccepted(const strider::core::OperatorCommand& c, const lcmp::LinkLimi
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   lcmp::Key key;
   for (std::size_t i = 0; i < lcmp::kKeyBytes; ++i) key.bytes[i] = static_cast<std::uint8_t>(3 * i + 1);
-  const lcmp::LinkLimits limits;
+  const strider::hal::OperatorLimits limits;
   const std::int64_t stamp = size >= 16 ? BigEndian64(data + 8) : 0;
   const std::int64_t offset = size > 0 ? static_cast<std::int64_t>(data[size - 1] % 16) * 100'000 - 300'000 : 0;
   const std::int64_t now = stamp > INT64_MIN / 2 && stamp < INT64_MAX / 2 ? stamp + offset : 0;

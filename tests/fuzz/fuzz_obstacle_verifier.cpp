@@ -33,7 +33,7 @@ class FixedClock final : public strider::hal::Clock {
 };
 std::int64_t Mono() noexcept { return 1'000'000'000; }
 
-void CheckAccepted(const lcmp::ObstacleMessage& m, const lcmp::LinkLimits& l) {
+void CheckAccepted(const lcmp::ObstacleMessage& m, const strider::hal::OperatorLimits& l) {
   Require(m.set.count >= 0 && m.set.count <= strider::core::kMaxObstacles);
   for (int i = 0; i < m.set.count; ++i) {
     const auto& o = m.set.obstacle[static_cast<std::size_t>(i)];
@@ -64,7 +64,7 @@ void Feed(const lcmp::ObstacleMessage& m, std::int64_t now_us) {
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   lcmp::Key key;
   for (std::size_t i = 0; i < lcmp::kKeyBytes; ++i) key.bytes[i] = static_cast<std::uint8_t>(5 * i + 2);
-  const lcmp::LinkLimits limits;
+  const strider::hal::OperatorLimits limits;
   const std::int64_t stamp = size >= 16 ? BigEndian64(data + 8) : 0;
   const std::int64_t offset = size > 0 ? static_cast<std::int64_t>(data[size - 1] % 16) * 100'000 - 300'000 : 0;
   const std::int64_t now = stamp > INT64_MIN / 2 && stamp < INT64_MAX / 2 ? stamp + offset : 0;

@@ -251,7 +251,7 @@ int Walk(const Context& c, const core::OperatorCommand& cmd, double limit_s,
 
 int Goal(const Context& c) {
   if (c.args.size() != 3) throw UsageError{"strider-ctl goal: needs X Y YAW (see --help)"};
-  const hal::lcm::LinkLimits l;
+  const hal::OperatorLimits l;
   const double x = ParseArg("goal", "X", c.args[0], -l.goal_range_m, l.goal_range_m, "m");
   const double y = ParseArg("goal", "Y", c.args[1], -l.goal_range_m, l.goal_range_m, "m");
   const double yaw = ParseArg("goal", "YAW", c.args[2], -M_PI, M_PI, "rad");
@@ -271,7 +271,7 @@ int Goal(const Context& c) {
 
 int Vel(const Context& c) {
   if (c.args.size() != 3) throw UsageError{"strider-ctl vel: needs VX VY WZ (see --help)"};
-  const hal::lcm::LinkLimits l;
+  const hal::OperatorLimits l;
   const double vx = ParseArg("vel", "VX", c.args[0], -l.max_vx_mps, l.max_vx_mps, "m/s");
   const double vy = ParseArg("vel", "VY", c.args[1], -l.max_vy_mps, l.max_vy_mps, "m/s");
   const double wz = ParseArg("vel", "WZ", c.args[2], -l.max_wz_radps, l.max_wz_radps, "rad/s");

@@ -37,7 +37,7 @@ std::string WriteKey(const std::string& name, const Key& k) {
 
 struct Robot {
   explicit Robot(::lcm::LCM& lcm, const std::string& key_file, const std::string& log = "")
-      : obstacles(clock, LinkLimits{}.obstacle_max_age_s, &MonotonicNowNs), comms(Config(key_file, log), link, &obstacles, &lcm) {}
+      : obstacles(clock, OperatorLimits{}.obstacle_max_age_s, &MonotonicNowNs), comms(Config(key_file, log), link, &obstacles, &lcm) {}
   static CommsConfig Config(const std::string& key_file, const std::string& log) {
     CommsConfig c;
     c.url = "memq://";

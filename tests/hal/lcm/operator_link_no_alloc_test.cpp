@@ -34,7 +34,7 @@ TEST(OperatorLinkNoAllocTest, TheRtSideAllocatesNothingWhileTheLinkIsBusy) {
   ::lcm::LCM lcm("memq://");
   test::SetClock loop_clock;
   LinkMailbox link;
-  LcmObstacleSource obstacles(loop_clock, LinkLimits{}.obstacle_max_age_s, &MonotonicNowNs);
+  LcmObstacleSource obstacles(loop_clock, OperatorLimits{}.obstacle_max_age_s, &MonotonicNowNs);
   CommsConfig cfg;
   cfg.url = "memq://";
   cfg.key_file = key_file;

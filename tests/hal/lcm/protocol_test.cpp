@@ -74,7 +74,7 @@ strider_lcm::command_t RawCommand(std::int8_t kind, std::int64_t seq) {
 
 struct Fixture : ::testing::Test {
   Key key = TestKey();
-  MessageVerifier verifier{&key, LinkLimits{}, kStart};
+  MessageVerifier verifier{&key, OperatorLimits{}, kStart};
   RejectReason Verify(const Bytes& b, std::int64_t now = kNow, OperatorCommand* out = nullptr) {
     OperatorCommand c;
     return verifier.VerifyCommand(kCommandChannel, b.data(), b.size(), now, out ? out : &c);
@@ -156,7 +156,7 @@ TEST_F(ProtocolTest, ReplayedSequenceOrStampIsRejected) {
 }
 
 TEST_F(ProtocolTest, StaleAndFutureStampsAreRejectedAtTheWindowEdges) {
-  const LinkLimits l;
+  const OperatorLimits l;
   const auto us = [](double s) { return static_cast<std::int64_t>(std::llround(s * 1e6)); };
   EXPECT_EQ(Verify(Encode(Cmd(OperatorCommandKind::kStand, 1, kNow - us(l.max_age_s) - 1))), RejectReason::kStale);
   EXPECT_EQ(Verify(Encode(Cmd(OperatorCommandKind::kStand, 2, kNow + us(l.max_future_s) + 1))),
@@ -200,7 +200,7 @@ TEST_F(ProtocolTest, OutOfRangeNonFiniteAndUnknownFieldsAreRejected) {
     m.goal[2] = yaw;
     return Verify(SignRaw(m, kCommandChannel));
   };
-  const LinkLimits l;
+  const OperatorLimits l;
   EXPECT_EQ(goal(l.goal_range_m, -l.goal_range_m, 3.14), RejectReason::kNone);
   EXPECT_EQ(goal(l.goal_range_m + 0.01, 0, 0), RejectReason::kOutOfRange);
   EXPECT_EQ(goal(0, -l.goal_range_m - 0.01, 0), RejectReason::kOutOfRange);
@@ -228,7 +228,7 @@ TEST_F(ProtocolTest, OutOfRangeNonFiniteAndUnknownFieldsAreRejected) {
 }
 
 TEST_F(ProtocolTest, WithoutAKeyNothingIsAccepted) {
-  MessageVerifier none(nullptr, LinkLimits{}, kStart);
+  MessageVerifier none(nullptr, OperatorLimits{}, kStart);
   const Bytes b = Encode(Cmd(OperatorCommandKind::kEstop, 1));
   OperatorCommand out;
   EXPECT_FALSE(none.has_key());
@@ -248,7 +248,7 @@ TEST(ReplayGuardTest, AFullTableRefusesNewSendersUntilAnEntryExpires) {
 TEST_F(ProtocolTest, AReplayAfterItsSenderExpiredIsStale) {
   const Bytes b = Encode(Cmd(OperatorCommandKind::kStop, 1));
   EXPECT_EQ(Verify(b), RejectReason::kNone);
-  const LinkLimits l;
+  const OperatorLimits l;
   const auto later = kNow + static_cast<std::int64_t>((l.max_age_s + l.max_future_s) * 1e6) + 1;
   EXPECT_EQ(Verify(b, later), RejectReason::kStale);
 }
@@ -312,7 +312,7 @@ TEST_F(ProtocolTest, ObstaclesRoundTripAndAreBounded) {
     ObstacleMessage out;
     return VerifyObs(verifier, SignRaw(m, kObstacleChannel), &out);
   };
-  const LinkLimits l;
+  const OperatorLimits l;
   EXPECT_EQ(raw([](auto&) {}), RejectReason::kNone);
   EXPECT_EQ(raw([](auto& m) { m.count = 9; }), RejectReason::kOutOfRange);
   EXPECT_EQ(raw([](auto& m) { m.count = -1; }), RejectReason::kOutOfRange);
