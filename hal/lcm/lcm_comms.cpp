@@ -198,6 +198,15 @@ void LcmComms::Publish(const char* channel, const void* data, int n) {
   Log(channel, data, n);
 }
 
+template <typename Msg>
+void LcmComms::EncodeAndPublish(const char* channel, const Msg& m, std::atomic<std::uint64_t>* published) {
+  std::uint8_t buf[2048];  // telemetry_t is about 1 kB, event_t 81 bytes; both fixed-size
+  const int n = m.encode(buf, 0, static_cast<int>(sizeof buf));
+  if (n <= 0) return;
+  Publish(channel, buf, n);
+  published->fetch_add(1, std::memory_order_relaxed);
+}
+
 void LcmComms::PublishTelemetry(const core::StateTelemetry& s) {
   strider_lcm::telemetry_t m{};
   m.utime = RealtimeNowUs();
@@ -267,13 +276,7 @@ void LcmComms::PublishTelemetry(const core::StateTelemetry& s) {
   m.heartbeats = static_cast<std::int64_t>(st.heartbeats);
   m.telemetry_drops = static_cast<std::int64_t>(st.telemetry_drops);
   m.event_drops = static_cast<std::int64_t>(st.event_drops);
-  std::uint8_t buf[2048];
-  static_assert(sizeof buf >= 1200, "telemetry_t is about 1 kB");
-  const int n = m.encode(buf, 0, static_cast<int>(sizeof buf));
-  if (n > 0) {
-    Publish(kStateChannel, buf, n);
-    telemetry_published_.fetch_add(1, std::memory_order_relaxed);
-  }
+  EncodeAndPublish(kStateChannel, m, &telemetry_published_);
 }
 
 void LcmComms::PublishEvent(const core::OperatorEvent& e) {
@@ -288,13 +291,7 @@ void LcmComms::PublishEvent(const core::OperatorEvent& e) {
   m.cycle = static_cast<std::int64_t>(e.cycle);
   m.command_sender = static_cast<std::int64_t>(e.command_sender);
   m.command_seq = static_cast<std::int64_t>(e.command_seq);
-  std::uint8_t buf[256];
-  static_assert(sizeof buf >= 8 + 8 + 8 + 8 + 1 + 4 + 8 + 8 + 8 + 8 + 8, "event_t is fixed-size");
-  const int n = m.encode(buf, 0, static_cast<int>(sizeof buf));
-  if (n > 0) {
-    Publish(kEventChannel, buf, n);
-    events_published_.fetch_add(1, std::memory_order_relaxed);
-  }
+  EncodeAndPublish(kEventChannel, m, &events_published_);
 }
 
 void LcmComms::Log(const std::string& channel, const void* data, int n) {

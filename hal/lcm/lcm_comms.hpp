@@ -81,6 +81,8 @@ class LcmComms {
   void Reject(bool command, core::RejectReason reason, const std::uint8_t* data, std::size_t n);
   void Accepted(const core::OperatorCommand& cmd);
   void Publish(const char* channel, const void* data, int n);
+  template <typename Msg>
+  void EncodeAndPublish(const char* channel, const Msg& m, std::atomic<std::uint64_t>* published);
   void PublishTelemetry(const core::StateTelemetry& s);
   void PublishEvent(const core::OperatorEvent& e);
   void Log(const std::string& channel, const void* data, int n);

@@ -1,35 +1,23 @@
 // SPDX-License-Identifier: MIT
 // libFuzzer target: arbitrary bytes on STRIDER_COMMAND, the robot's decoder of operator commands
-// (MessageVerifier::VerifyCommand). Twice per input: as received (almost always stopped at the length or the MAC),
-// and signed with the robot's key, as a key holder could send it, which reaches the decoder, the time window, the
-// replay table and the bounds. The clock is taken from the input's own stamp plus an offset from its last byte, so
-// fresh, edge and stale stamps all occur. Checks: no crash, no sanitizer report, and every accepted command inside
-// its bounds (written out here, independently of CheckCommandFields).
+// (MessageVerifier::VerifyCommand), as received (almost always stopped at the length or the MAC) and re-signed with
+// the robot's key, which reaches the decoder, the time window, the replay table and the bounds
+// (fuzz_link_support.hpp). Checks: no crash, no sanitizer report, every accepted command inside its bounds (written
+// out here, independently of CheckCommandFields), and the same bytes again a replay.
 #include <cmath>
 #include <cstdint>
-#include <cstdlib>
-#include <cstring>
-#include <vector>
 
-#include "hal/lcm/protocol.hpp"
+#include "tests/fuzz/fuzz_link_support.hpp"
 
 namespace lcmp = strider::hal::lcm;
 using strider::core::OperatorCommandKind;
 using strider::core::RejectReason;
+using strider::fuzz::Require;
 
 namespace {
 
-void Require(bool ok) {
-  if (!ok) std::abort();
-}
-
-std::int64_t BigEndian64(const std::uint8_t* p) {
-  std::uint64_t v = 0;
-  for (int i = 0; i < 8; ++i) v = (v << 8) | p[i];
-  return static_cast<std::int64_t>(v);
-}
-
-void CheckAccepted(const strider::core::OperatorCommand& c, const strider::hal::OperatorLimits& l) {
+void CheckAccepted(const strider::core::OperatorCommand& c) {
+  const strider::hal::OperatorLimits l;
   Require(c.kind >= OperatorCommandKind::kWalkToGoal && c.kind <= OperatorCommandKind::kHeartbeat);
   Require(c.sender != 0 && c.seq != 0);
   const double f[6] = {c.goal_x_m, c.goal_y_m, c.goal_yaw_rad, c.vx_mps, c.vy_mps, c.wz_radps};
@@ -45,29 +33,16 @@ void CheckAccepted(const strider::core::OperatorCommand& c, const strider::hal::
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  lcmp::Key key;
-  for (std::size_t i = 0; i < lcmp::kKeyBytes; ++i) key.bytes[i] = static_cast<std::uint8_t>(3 * i + 1);
-  const strider::hal::OperatorLimits limits;
-  const std::int64_t stamp = size >= 16 ? BigEndian64(data + 8) : 0;
-  const std::int64_t offset = size > 0 ? static_cast<std::int64_t>(data[size - 1] % 16) * 100'000 - 300'000 : 0;
-  const std::int64_t now = stamp > INT64_MIN / 2 && stamp < INT64_MAX / 2 ? stamp + offset : 0;
+  static const lcmp::Key key = strider::fuzz::CommandKey();
   strider::core::OperatorCommand c;
-  {
-    lcmp::MessageVerifier v(&key, limits, INT64_MIN / 2);
-    if (v.VerifyCommand(lcmp::kCommandChannel, data, size, now, &c) == RejectReason::kNone) CheckAccepted(c, limits);
-  }
-  if (size >= lcmp::kMacBytes && size <= lcmp::kMaxSignedBytes) {
-    std::vector<std::uint8_t> signed_copy(data, data + size);
-    lcmp::ComputeMac(key, lcmp::kCommandChannel, signed_copy.data(), size - lcmp::kMacBytes,
-                     signed_copy.data() + size - lcmp::kMacBytes);
-    lcmp::MessageVerifier v(&key, limits, INT64_MIN / 2);
-    const RejectReason r = v.VerifyCommand(lcmp::kCommandChannel, signed_copy.data(), size, now, &c);
-    Require(r != RejectReason::kBadMac && r != RejectReason::kNoKey);
-    if (r == RejectReason::kNone) {
-      CheckAccepted(c, limits);
-      // The same bytes again are a replay.
-      Require(v.VerifyCommand(lcmp::kCommandChannel, signed_copy.data(), size, now, &c) == RejectReason::kReplayed);
-    }
-  }
+  const auto decode = [&](lcmp::MessageVerifier& v, const std::uint8_t* d, std::size_t n, std::int64_t now) {
+    return v.VerifyCommand(lcmp::kCommandChannel, d, n, now, &c);
+  };
+  strider::fuzz::FuzzSignedDecoder(data, size, lcmp::kCommandChannel, key, decode,
+                                   [&](lcmp::MessageVerifier& v, const std::uint8_t* d, std::size_t n,
+                                       std::int64_t now) {
+                                     CheckAccepted(c);
+                                     Require(decode(v, d, n, now) == RejectReason::kReplayed);
+                                   });
   return 0;
 }

@@ -1,30 +1,18 @@
 // SPDX-License-Identifier: MIT
 // libFuzzer target: arbitrary bytes on STRIDER_OBSTACLES, the robot's decoder of perception messages
-// (MessageVerifier::VerifyObstacles), as received and signed with the robot's key (see fuzz_command_verifier.cpp),
-// then an accepted set through LcmObstacleSource into loop time. Checks: no crash, no sanitizer report, every
+// (MessageVerifier::VerifyObstacles), as received and re-signed with the robot's key (fuzz_link_support.hpp), then
+// an accepted set through LcmObstacleSource into loop time. Checks: no crash, no sanitizer report, every
 // accepted set inside its bounds (written out here) and the source's output finite.
 #include <cmath>
 #include <cstdint>
-#include <cstdlib>
-#include <vector>
 
 #include "hal/lcm/lcm_obstacle_source.hpp"
-#include "hal/lcm/protocol.hpp"
+#include "tests/fuzz/fuzz_link_support.hpp"
 
 namespace lcmp = strider::hal::lcm;
-using strider::core::RejectReason;
+using strider::fuzz::Require;
 
 namespace {
-
-void Require(bool ok) {
-  if (!ok) std::abort();
-}
-
-std::int64_t BigEndian64(const std::uint8_t* p) {
-  std::uint64_t v = 0;
-  for (int i = 0; i < 8; ++i) v = (v << 8) | p[i];
-  return static_cast<std::int64_t>(v);
-}
 
 class FixedClock final : public strider::hal::Clock {
  public:
@@ -33,7 +21,8 @@ class FixedClock final : public strider::hal::Clock {
 };
 std::int64_t Mono() noexcept { return 1'000'000'000; }
 
-void CheckAccepted(const lcmp::ObstacleMessage& m, const strider::hal::OperatorLimits& l) {
+void CheckAccepted(const lcmp::ObstacleMessage& m) {
+  const strider::hal::OperatorLimits l;
   Require(m.set.count >= 0 && m.set.count <= strider::core::kMaxObstacles);
   for (int i = 0; i < m.set.count; ++i) {
     const auto& o = m.set.obstacle[static_cast<std::size_t>(i)];
@@ -62,28 +51,16 @@ void Feed(const lcmp::ObstacleMessage& m, std::int64_t now_us) {
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  lcmp::Key key;
-  for (std::size_t i = 0; i < lcmp::kKeyBytes; ++i) key.bytes[i] = static_cast<std::uint8_t>(5 * i + 2);
-  const strider::hal::OperatorLimits limits;
-  const std::int64_t stamp = size >= 16 ? BigEndian64(data + 8) : 0;
-  const std::int64_t offset = size > 0 ? static_cast<std::int64_t>(data[size - 1] % 16) * 100'000 - 300'000 : 0;
-  const std::int64_t now = stamp > INT64_MIN / 2 && stamp < INT64_MAX / 2 ? stamp + offset : 0;
+  static const lcmp::Key key = strider::fuzz::ObstacleKey();
   lcmp::ObstacleMessage m;
-  {
-    lcmp::MessageVerifier v(&key, limits, INT64_MIN / 2);
-    if (v.VerifyObstacles(lcmp::kObstacleChannel, data, size, now, &m) == RejectReason::kNone) CheckAccepted(m, limits);
-  }
-  if (size >= lcmp::kMacBytes && size <= lcmp::kMaxSignedBytes) {
-    std::vector<std::uint8_t> signed_copy(data, data + size);
-    lcmp::ComputeMac(key, lcmp::kObstacleChannel, signed_copy.data(), size - lcmp::kMacBytes,
-                     signed_copy.data() + size - lcmp::kMacBytes);
-    lcmp::MessageVerifier v(&key, limits, INT64_MIN / 2);
-    const RejectReason r = v.VerifyObstacles(lcmp::kObstacleChannel, signed_copy.data(), size, now, &m);
-    Require(r != RejectReason::kBadMac && r != RejectReason::kNoKey);
-    if (r == RejectReason::kNone) {
-      CheckAccepted(m, limits);
-      Feed(m, now);
-    }
-  }
+  strider::fuzz::FuzzSignedDecoder(
+      data, size, lcmp::kObstacleChannel, key,
+      [&](lcmp::MessageVerifier& v, const std::uint8_t* d, std::size_t n, std::int64_t now) {
+        return v.VerifyObstacles(lcmp::kObstacleChannel, d, n, now, &m);
+      },
+      [&](lcmp::MessageVerifier&, const std::uint8_t*, std::size_t, std::int64_t now) {
+        CheckAccepted(m);
+        Feed(m, now);
+      });
   return 0;
 }

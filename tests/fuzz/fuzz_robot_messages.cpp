@@ -3,17 +3,15 @@
 // not trusted to be sane): the generated telemetry_t / event_t decoders, then everything strider-ctl prints from a
 // decoded message (status line, watch screen, event line). Checks: no crash, no sanitizer report, bounded output.
 #include <cstdint>
-#include <cstdlib>
 #include <deque>
 #include <string>
 
+#include "tests/fuzz/fuzz_link_support.hpp"
 #include "tools/ctl/ctl_view.hpp"
 
 namespace {
 
-void Require(bool ok) {
-  if (!ok) std::abort();
-}
+using strider::fuzz::Require;
 
 // Every formatted piece is at most 255 characters (ctl_view.cpp), a huge number included: the bound of a view.
 constexpr std::size_t kMaxView = 64 * 256;

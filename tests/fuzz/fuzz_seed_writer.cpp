@@ -8,6 +8,7 @@
 #include "hal/lcm/protocol.hpp"
 #include "strider_lcm/event_t.hpp"
 #include "strider_lcm/telemetry_t.hpp"
+#include "tests/fuzz/fuzz_link_support.hpp"
 
 namespace lcmp = strider::hal::lcm;
 
@@ -17,12 +18,6 @@ void Write(const std::string& path, const std::uint8_t* data, std::size_t n) {
   FILE* f = std::fopen(path.c_str(), "wb");
   if (f == nullptr || std::fwrite(data, 1, n, f) != n) std::perror(path.c_str());
   if (f != nullptr) std::fclose(f);
-}
-
-lcmp::Key KeyOf(int a, int b) {
-  lcmp::Key k;
-  for (std::size_t i = 0; i < lcmp::kKeyBytes; ++i) k.bytes[i] = static_cast<std::uint8_t>(a * static_cast<int>(i) + b);
-  return k;
 }
 
 }  // namespace
@@ -42,7 +37,7 @@ int main(int argc, char** argv) {
     c.stamp_us = stamp;
     if (k == 1) c.goal_x_m = 1.5, c.goal_y_m = 0.3, c.goal_yaw_rad = 0.5;
     if (k == 2) c.vx_mps = 0.2, c.wz_radps = 0.1;
-    Write(std::string(argv[1]) + "/kind" + std::to_string(k), buf, lcmp::EncodeCommand(c, KeyOf(3, 1), buf, sizeof buf));
+    Write(std::string(argv[1]) + "/kind" + std::to_string(k), buf, lcmp::EncodeCommand(c, strider::fuzz::CommandKey(), buf, sizeof buf));
   }
   lcmp::ObstacleMessage m;
   m.sender = 7;
@@ -59,7 +54,7 @@ int main(int argc, char** argv) {
       o.size = i == 0 ? strider::core::Vec3(0.3, 0, 0)
                       : (i == 1 ? strider::core::Vec3(0.2, 1.0, 0) : strider::core::Vec3(0.2, 0.3, 0.4));
     }
-    Write(std::string(argv[2]) + "/count" + std::to_string(n), buf, lcmp::EncodeObstacles(m, KeyOf(5, 2), buf, sizeof buf));
+    Write(std::string(argv[2]) + "/count" + std::to_string(n), buf, lcmp::EncodeObstacles(m, strider::fuzz::ObstacleKey(), buf, sizeof buf));
   }
   std::vector<std::uint8_t> big(4096);
   strider_lcm::telemetry_t t{};

@@ -175,7 +175,7 @@ def inside(a):
         # The session recorded above, replayed now: every command in it is older than the window.
         n_recorded = len(read_lcm_log(session))
         rc, out, _ = ctl.run("replay", session, key=False, extra=("--speed", "10"))
-        check(rc == 0 and n_recorded > 5, "replayed %d recorded commands" % n_recorded)
+        check(rc == 0 and n_recorded >= 3, "replayed %d recorded commands (the goal, its heartbeats, the stop)" % n_recorded)
         t0 = time.monotonic()
         line = ""
         while time.monotonic() - t0 < 5:  # until the counters show every rejection

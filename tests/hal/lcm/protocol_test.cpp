@@ -193,12 +193,17 @@ TEST_F(ProtocolTest, MalformedBytesAreRejectedBeforeAnythingIsParsed) {
 
 TEST_F(ProtocolTest, OutOfRangeNonFiniteAndUnknownFieldsAreRejected) {
   std::int64_t seq = 1;
-  const auto goal = [&](double x, double y, double yaw) {
-    strider_lcm::command_t m = RawCommand(strider_lcm::command_t::KIND_WALK_TO_GOAL, seq++);
-    m.goal[0] = x;
-    m.goal[1] = y;
-    m.goal[2] = yaw;
+  // A signed command of `kind` with (a, b, c) in the array member `field` (goal or velocity).
+  const auto signed_with = [&](std::int8_t kind, double (strider_lcm::command_t::*field)[3], double a, double b,
+                               double c) {
+    strider_lcm::command_t m = RawCommand(kind, seq++);
+    (m.*field)[0] = a;
+    (m.*field)[1] = b;
+    (m.*field)[2] = c;
     return Verify(SignRaw(m, kCommandChannel));
+  };
+  const auto goal = [&](double x, double y, double yaw) {
+    return signed_with(strider_lcm::command_t::KIND_WALK_TO_GOAL, &strider_lcm::command_t::goal, x, y, yaw);
   };
   const OperatorLimits l;
   EXPECT_EQ(goal(l.goal_range_m, -l.goal_range_m, 3.14), RejectReason::kNone);
@@ -208,11 +213,7 @@ TEST_F(ProtocolTest, OutOfRangeNonFiniteAndUnknownFieldsAreRejected) {
   EXPECT_EQ(goal(std::nan(""), 0, 0), RejectReason::kNonFinite);
   EXPECT_EQ(goal(0, std::numeric_limits<double>::infinity(), 0), RejectReason::kNonFinite);
   const auto vel = [&](double vx, double vy, double wz) {
-    strider_lcm::command_t m = RawCommand(strider_lcm::command_t::KIND_VELOCITY, seq++);
-    m.velocity[0] = vx;
-    m.velocity[1] = vy;
-    m.velocity[2] = wz;
-    return Verify(SignRaw(m, kCommandChannel));
+    return signed_with(strider_lcm::command_t::KIND_VELOCITY, &strider_lcm::command_t::velocity, vx, vy, wz);
   };
   EXPECT_EQ(vel(l.max_vx_mps, -l.max_vy_mps, l.max_wz_radps), RejectReason::kNone);
   EXPECT_EQ(vel(l.max_vx_mps + 0.01, 0, 0), RejectReason::kOutOfRange);
