@@ -28,6 +28,13 @@ add_library(strider_lcm_types INTERFACE)
 add_library(strider::lcm_types ALIAS strider_lcm_types)
 target_include_directories(strider_lcm_types SYSTEM INTERFACE ${gen}/cpp ${LCM_INCLUDE_DIR})
 add_dependencies(strider_lcm_types strider_lcm_cpp_gen)
+# GCC's -fsanitize=vptr (part of undefined) breaks LCM 1.3.1's C++ subscription callbacks (lcm-cpp-impl.hpp:
+# cb_func's static_cast of its void* user data): the handler is called on a wrong, then null, object. A 10-line
+# memq:// program shows it with g++ -fsanitize=undefined, and not with -fno-sanitize=vptr nor with clang; so the
+# code that uses LCM leaves out that one check (the rest of UBSan, and ASan, stay on).
+if(STRIDER_SANITIZE MATCHES "undefined")
+  target_compile_options(strider_lcm_types INTERFACE -fno-sanitize=vptr)
+endif()
 
 # The protocol (both ends: robot and strider-ctl): no LCM runtime, only the generated codecs.
 strider_add_library(NAME hal_lcm_protocol SRCS protocol.cpp DEPS strider::core strider::lcm_types

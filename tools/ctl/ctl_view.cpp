@@ -85,7 +85,8 @@ std::string EventText(const strider_lcm::event_t& e) {
       return "fault " + (e.code > 0 && e.code < static_cast<int>(core::FaultId::kCount)
                              ? std::string(core::ToString(static_cast<core::FaultId>(e.code)))
                              : F("%d", e.code)) + F(" (value %g)", e.value);
-    case E::KIND_COMMAND_ACCEPTED: return std::string("command accepted: ") + kind(e.code);
+    case E::KIND_COMMAND_ACCEPTED: return std::string("command accepted by the link: ") + kind(e.code);
+    case E::KIND_COMMAND_APPLIED: return std::string("command applied: ") + kind(e.code);
     case E::KIND_COMMAND_REJECTED: return std::string("command rejected: ") + reason();
     case E::KIND_HEARTBEAT_LOST: return F("heartbeat lost (%.2f s): stopping", e.value);
     case E::KIND_OBSTACLES_STALE: return F("obstacle data stale (%.2f s old)", e.value);

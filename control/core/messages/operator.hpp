@@ -128,12 +128,13 @@ enum class OperatorEventKind : std::uint8_t {
   kNone = 0,
   kModeChange = 1,       ///< code = new OperatorMode, value = previous mode
   kFault = 2,            ///< code = core::FaultId, value = the fault's value
-  kCommandAccepted = 3,  ///< code = OperatorCommandKind (link: authenticated and queued; RT: applied)
-  kCommandRejected = 4,  ///< code = RejectReason, value = OperatorCommandKind (0 when unknown)
+  kCommandAccepted = 3,  ///< the link authenticated and queued it: code = OperatorCommandKind
+  kCommandRejected = 4,  ///< not acted on (link or RT loop): code = RejectReason, value = OperatorCommandKind (0: unknown)
   kHeartbeatLost = 5,    ///< value = heartbeat age [s]
   kObstaclesStale = 6,   ///< value = obstacle age [s]
   kGoalReached = 7,      ///< value = final distance to the goal [m]
   kObstaclesRejected = 8,  ///< an obstacle message not acted on: code = RejectReason
+  kCommandApplied = 9,     ///< the RT loop's mode machine acted on it: code = OperatorCommandKind
 };
 
 /// A discrete event (RT loop or link), published once.

@@ -146,7 +146,7 @@ int Main(int argc, char** argv) {
           break;
       }
       r.last = c;
-      event(core::OperatorEventKind::kCommandAccepted, static_cast<int>(c.kind), 0.0, &c);
+      event(core::OperatorEventKind::kCommandApplied, static_cast<int>(c.kind), 0.0, &c);
     }
 
     const std::int64_t hb = link.last_heartbeat_ns();
