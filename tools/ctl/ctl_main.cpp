@@ -45,7 +45,7 @@ constexpr double kSettleS = 5.0;           // stop / stand / estop: longest wait
 
 const char* const kSummary =
     "The operator's command line for a Strider robot over LCM.\n\n"
-    "usage: strider-ctl COMMAND [ARGS] [options]\n"
+    "strider-ctl COMMAND [ARGS] [options], COMMAND one of:\n"
     "  status                one line: mode, pose, goal, faults, link\n"
     "  watch                 live view (q or Ctrl-C quits; --heartbeat keeps a walk alive)\n"
     "  goal X Y YAW          walk to (X, Y) [m], heading YAW [rad], world frame; stays in the foreground sending\n"
