@@ -35,6 +35,8 @@ core::VelocityVector VelocityFrom(const Vec3& v_B, const Vec3& w_B, const core::
 
 double Yaw(const Eigen::Matrix3d& R) { return std::atan2(R(1, 0), R(0, 0)); }
 
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
 double MicrosSince(std::chrono::steady_clock::time_point t0) noexcept {
   return std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
 }
@@ -161,11 +163,94 @@ core::Status Controller::SetWalk(const footstep::NominalParams& walk) {
   nominal_ = plan;
   planned_ = plan;
   walking_ = true;
+  walk_status_.phase = plan.count > 2 ? WalkPhase::kWalking : WalkPhase::kIdle;
   // Snapshots on the gait's node grid (the schedule changes exactly at node boundaries).
   const double dt = p_.mpc.dt;
   const double k = std::ceil((next_mpc_t_ - w.start_s) / dt - 1e-9);
   next_mpc_t_ = w.start_s + k * dt;
   return core::Status::kOk;
+}
+
+core::Status Controller::Command(const WalkCommand& c, double t) noexcept {
+  using Kind = WalkCommand::Kind;
+  if (!std::isfinite(t) || !c.goal.allFinite() || !c.velocity.allFinite() || !std::isfinite(c.step_time_s) ||
+      !std::isfinite(c.max_step_length_m) || !std::isfinite(c.timeout_s))
+    return core::Status::kInvalidInput;
+  const bool both_down = walk_status_.phase == WalkPhase::kIdle;
+  if (c.kind == Kind::kStop) {
+    if (walk_status_.phase != WalkPhase::kWalking) return core::Status::kOk;  // nothing under way: already stopped
+    // End the plan at the first touchdown after t: that foot and the other one's current contact stay for good.
+    for (core::ContactPlan* plan : {&nominal_, &planned_}) {
+      int last = -1;
+      for (int k = 0; k < plan->count; ++k)
+        if (plan->contact[static_cast<std::size_t>(k)].t_touchdown > t) {
+          last = k;
+          break;
+        }
+      if (last < 0) continue;
+      plan->count = last + 1;
+      for (int k = 0; k <= last; ++k) {
+        core::Contact& ct = plan->contact[static_cast<std::size_t>(k)];
+        if (ct.t_liftoff > plan->contact[static_cast<std::size_t>(last)].t_touchdown) ct.t_liftoff = kInf;
+      }
+      plan->contact[static_cast<std::size_t>(last)].t_liftoff = kInf;
+      for (int k = last + 1; k < core::kMaxContacts; ++k) plan->contact[static_cast<std::size_t>(k)] = core::Contact{};
+      ++plan->seq;
+    }
+    walk_status_.phase = WalkPhase::kStopping;
+    ++walk_status_.commands;
+    return core::Status::kOk;
+  }
+  if (c.kind != Kind::kGoal && c.kind != Kind::kVelocity) return core::Status::kInvalidInput;
+  if (!both_down) return core::Status::kWouldBlock;
+  // A straight walk from the measured stance: toward the goal point, or along the commanded velocity.
+  const Vec3 mid = 0.5 * (tel_.foot[0] + tel_.foot[1]);
+  const double heading = Yaw(Eigen::AngleAxisd(nominal_.contact[0].yaw, Vec3::UnitZ()).toRotationMatrix());
+  footstep::NominalParams w;
+  w.step_time_s = c.step_time_s;
+  w.double_stance_s = 2.0 * p_.mpc.dt;
+  if (!(w.step_time_s > w.double_stance_s + p_.mpc.dt) || w.step_time_s > 3.0) return core::Status::kInvalidInput;
+  w.step_width_m = (tel_.foot[0] - tel_.foot[1]).head<2>().norm();
+  if (c.kind == Kind::kGoal) {
+    const double dist = std::hypot(c.goal.x() - mid.x(), c.goal.y() - mid.y());
+    w.start_yaw_rad = footstep::HeadingToGoal(mid.x(), mid.y(), c.goal.x(), c.goal.y(), heading);
+    w.step_length_m = std::min(c.max_step_length_m, 0.2);
+    w.steps = dist > kGoalTolerance_m ? footstep::StepsToGoal(dist, w.step_length_m) : 0;
+    if (w.steps < 0 || w.steps + 2 > core::kMaxContacts) return core::Status::kInvalidInput;
+    walk_status_.goal = c.goal;
+    walk_status_.goal_reached = false;
+    walk_status_.goal_unreachable = false;
+  } else {
+    const double v = c.velocity.head<2>().norm();
+    w.start_yaw_rad = heading + std::atan2(c.velocity.y(), c.velocity.x());
+    w.step_length_m = std::min(v * c.step_time_s, c.max_step_length_m);
+    w.steps = core::kMaxContacts - 2;
+  }
+  // Start on the MPC's node grid, one node from now.
+  w.start_s = next_mpc_t_ + p_.mpc.dt;
+  nominal_.contact[0].p_WS = tel_.foot[0];
+  nominal_.contact[1].p_WS = tel_.foot[1];
+  const core::Status s = SetWalk(w);
+  if (s != core::Status::kOk) return s;
+  walk_status_.active = c.kind;
+  walk_status_.phase = WalkPhase::kWalking;
+  ++walk_status_.commands;
+  return core::Status::kOk;
+}
+
+void Controller::UpdateWalkStatus(double t) noexcept {
+  WalkStatus& w = walk_status_;
+  w.walk_end_s = walk_end_s();
+  const Vec3 base = state_.q.head<3>();
+  w.goal_distance_m = std::hypot(w.goal.x() - base.x(), w.goal.y() - base.y());
+  const core::Quat q_WB(state_.q(6), state_.q(3), state_.q(4), state_.q(5));
+  w.goal_yaw_error_rad = std::remainder(w.goal.z() - Yaw(q_WB.toRotationMatrix()), 2.0 * M_PI);
+  if (w.phase != WalkPhase::kIdle && t >= w.walk_end_s) {
+    w.phase = WalkPhase::kIdle;
+    if (w.active == WalkCommand::Kind::kGoal)
+      w.goal_reached = w.goal_distance_m <= kGoalTolerance_m && std::fabs(w.goal_yaw_error_rad) <= kGoalTolerance_rad;
+    w.active = WalkCommand::Kind::kNone;
+  }
 }
 
 double Controller::walk_end_s() const noexcept {
@@ -264,7 +349,10 @@ void Controller::FillReference(double t, const core::MpcPlan* plan, wbc::WbcRefe
     const auto i = static_cast<std::size_t>(f);
     const Vec3 p_now = data_.FramePose(sole[i]).p;
     const FootTarget ft = swing_.Update(f, t, planned_, have_plan ? plan : nullptr, p_now);
-    if (ft.touched_down) CommitFoothold(f, t, p_now);
+    if (ft.touched_down) {
+      CommitFoothold(f, t, p_now);
+      ++walk_status_.steps_taken;
+    }
     ref->stance[i] = ft.stance;
     n_stance += ft.stance ? 1 : 0;
     ref->foot_yaw[i] = ft.yaw;
@@ -356,6 +444,7 @@ core::Status Controller::Walk(const TickInput& in, core::JointCommandSet* cmd) n
     next_mpc_t_ += p_.mpc.dt * std::max(1.0, std::ceil((t + 1e-9 - next_mpc_t_) / p_.mpc.dt));
   }
   const core::MpcPlan& plan = mpc_->Latest(t);
+  UpdateWalkStatus(t);
   const bool fresh = plan.seq > 0 && t - plan.t0 <= p_.mpc_stale_s;
   tel_.mpc_seq = plan.seq;
   tel_.mpc_age_s = plan.seq > 0 ? t - plan.t0 : 0.0;

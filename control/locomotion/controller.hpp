@@ -23,6 +23,7 @@
 #include "control/locomotion/controller_params.hpp"
 #include "control/locomotion/mpc_client.hpp"
 #include "control/locomotion/swing_tracker.hpp"
+#include "control/locomotion/walk_command.hpp"
 
 namespace strider::locomotion {
 
@@ -79,6 +80,14 @@ class Controller {
   /// @throws core::ConfigError naming the walk parameter. @rt init-only
   void ScheduleWalk(const footstep::NominalParams& walk);
 
+  /// A walk request from the operator or a scenario's timed commands, at time t [s]. kGoal and kVelocity start
+  /// from double stance; kStop ends the walk at the next touchdown. Returns kOk (accepted), kInvalidInput (a field
+  /// out of range: non-finite, step time without a single-stance node, goal farther than the plan can hold) or
+  /// kWouldBlock (not now: e.g. a goal while a step is under way). @rt safe
+  core::Status Command(const WalkCommand& command, double t) noexcept;
+  /// The walk as the controller sees it (updated every Walk() tick). @rt safe
+  const WalkStatus& walk_status() const noexcept { return walk_status_; }
+
   /// Estimation only (every tick, every mode). @rt safe
   core::Status Estimate(const TickInput& in) noexcept;
 
@@ -102,6 +111,7 @@ class Controller {
 
  private:
   core::Status UpdateModelFromState() noexcept;
+  void UpdateWalkStatus(double t) noexcept;
   void KinematicInput(const TickInput& in, estimation::EstimatorInput* est_in) noexcept;
   void FillReference(double t, const core::MpcPlan* plan, wbc::WbcReference* ref) noexcept;
   mpc::SrbdState SnapshotState(double t) noexcept;
@@ -124,6 +134,7 @@ class Controller {
   core::ContactPlan nominal_{};
   core::ContactPlan planned_{};
   bool walking_ = false;
+  WalkStatus walk_status_;
   double next_mpc_t_ = 0.0;
   std::uint64_t tick_ = 0;
 
