@@ -16,11 +16,13 @@
 #include "control/mpc/mpc_solver.hpp"
 #include "firmware/sim/campaign.hpp"
 #include "firmware/loaders/cli.hpp"
+#include "firmware/loaders/flight_log.hpp"
 #include "firmware/loaders/urdf_loader.hpp"
 #include "control/locomotion/controller.hpp"
 #include "control/locomotion/standing_configuration.hpp"
 #include "firmware/runtime/fault_json.hpp"
 #include "firmware/runtime/json_writer.hpp"
+#include "firmware/runtime/log_flags.hpp"
 #include "firmware/runtime/log_sink.hpp"
 #include "firmware/runtime/mpc_runtime.hpp"
 #include "firmware/runtime/startup.hpp"
@@ -54,23 +56,34 @@ class SimObserver final : public TickObserver {
   void OnTick(std::uint64_t, double t, Mode mode, LogRecord* rec) noexcept override {
     const sim::GroundTruth gt = world_.ground_truth();
     truth_state_ = Truth(gt);
-    rec->true_base = gt.q.head<3>();
-    rec->true_com = gt.com_W;
-    for (std::size_t f = 0; f < 2; ++f) rec->true_foot[f] = world_.body_pose(f == 0 ? 7 : 14) * kSoleInAnkle;
+    TruthRecord& tr = rec->truth;
+    tr.cycle = rec->state.cycle;
+    Put3(tr.base, gt.q.head<3>());
+    for (int i = 0; i < 4; ++i) tr.quat[i] = static_cast<float>(gt.q(3 + i));
+    const core::Quat qb(gt.q(6), gt.q(3), gt.q(4), gt.q(5));
+    Put3(tr.vel, qb.normalized() * gt.v.head<3>());
+    Put3(tr.com, gt.com_W);
+    for (std::size_t f = 0; f < 2; ++f) Put3(tr.foot[f], world_.body_pose(f == 0 ? 7 : 14) * kSoleInAnkle);
     const core::ObstacleSet obs = world_.obstacle_states(gt.t);
-    rec->obstacles = obs.count;
-    for (int i = 0; i < obs.count && i < 2; ++i) rec->obstacle[static_cast<std::size_t>(i)] = obs.obstacle[static_cast<std::size_t>(i)].p_WO;
-    rec->clearance = obs.count > 0 ? world_.min_clearance() : -1.0;
+    tr.obstacles = static_cast<std::uint8_t>(std::min(obs.count, kLogObstacles));
+    for (int i = 0; i < kLogObstacles; ++i) {
+      const auto k = static_cast<std::size_t>(i);
+      if (i < obs.count) Put3(tr.obstacle[k], obs.obstacle[k].p_WO);
+      else tr.obstacle[k][0] = tr.obstacle[k][1] = tr.obstacle[k][2] = 0.0F;
+    }
+    tr.clearance = static_cast<float>(obs.count > 0 ? world_.min_clearance() : -1.0);
+    rec->has_truth = true;
     if (!fell_ && (gt.base_height < 0.5 || gt.torso_tilt > M_PI / 4.0)) {
       fell_ = true;
       fell_at_ = t;
     }
     if (scenario_.goal_x_m && heading_.dot(gt.q.head<3>()) >= *scenario_.goal_x_m) goal_reached_ = true;
-    if (rec->mpc_solved) {
-      mpc_ms_.Add(rec->mpc_solve_ms);
-      if (mpc_iterations_.size() < mpc_iterations_.capacity()) mpc_iterations_.push_back(rec->mpc_iterations);
+    if (rec->state.mpc_solved) {
+      mpc_ms_.Add(static_cast<double>(rec->timing.mpc_solve_ms));
+      if (mpc_iterations_.size() < mpc_iterations_.capacity()) mpc_iterations_.push_back(rec->state.mpc_iterations);
     }
-    max_est_error_ = std::max(max_est_error_, (rec->est_base - rec->true_base).norm());
+    const core::Vec3 est(rec->state.est[0], rec->state.est[1], rec->state.est[2]);
+    max_est_error_ = std::max(max_est_error_, (est - gt.q.head<3>()).norm());
     if (mode == Mode::kWalk) walked_ = true;
     final_base_ = gt.q.head<3>();
   }
@@ -161,7 +174,19 @@ void WriteFootsteps(const std::string& path, const locomotion::Controller& c) {
 int Main(int argc, char** argv) {
   Cli cli("strider-sim", "Runs the Strider controller against the ODE simulation of DRACO3 (lockstep by default).");
   cli.AddString("--scenario", "NAME|FILE", "built-in scenario (stand, walk, push, obstacle) or a scenario file", "stand");
-  cli.AddString("--out", "DIR", "output directory for summary.json, log.csv, timing.csv, footsteps.csv", "");
+  cli.AddString("--out", "DIR",
+                "run directory: summary.json, the flight log (log-*.sfl), log.csv, timing.csv, footsteps.csv", "");
+  cli.AddString("--log-root", "ROOT",
+                "write the flight log into a new run directory under ROOT (never overwrites; ROOT/latest) "
+                "instead of --out");
+  cli.AddSwitch("--no-csv", "do not convert the flight log into log.csv / timing.csv after the run");
+  {
+    LogFlagDefaults d;
+    d.log_rate_hz = 0.0;  // simulation runs are short: every tick (log.csv as before)
+    d.budget_mb = 4096.0;
+    d.min_free_mb = 256.0;
+    AddLogFlags(&cli, d);
+  }
   cli.AddString("--config", "FILE", kConfigFlagHelp, "");
   cli.AddString("--model", "FILE", "robot model file (URDF)", DataDir() + "/robot/draco3.urdf");
   cli.AddInt("--seed", 0, 4294967295LL, "seed of the simulation's random processes (IMU noise)", 1);
@@ -235,7 +260,20 @@ int Main(int argc, char** argv) {
   (void)sim_hal.joints().Enable();
 
   LogSink log;
-  log.Open(out);
+  {
+    LogOptions lo = LogOptionsFromFlags(cli);
+    lo.program = "strider-sim";
+    if (cli.given("--log-root")) lo.root = cli.str("--log-root");
+    else lo.run_dir = out;
+    lo.rate_hz = params.rate_hz;
+    lo.lockstep = !realtime;
+    lo.fsync_s = realtime ? 2.0 : 0.0;
+    lo.truth = true;
+    lo.info = {{"version", VersionText("strider-sim").substr(0, VersionText("strider-sim").find('\n'))},
+               {"scenario", scenario.name}, {"seed", std::to_string(cli.integer("--seed"))},
+               {"duration_s", std::to_string(duration)}};
+    log.Open(lo);
+  }
   const auto expected_solves = static_cast<std::size_t>(duration / params.mpc.dt) + 16;
   SimObserver observer(world, scenario, cli.on("--ground-truth"), expected_solves);
   RealtimeSimClock rt_clock(world);
@@ -274,14 +312,33 @@ int Main(int argc, char** argv) {
       if (!grant.errors.empty()) std::printf("strider-sim: refused: %s", grant.errors.c_str());
     }
     if (refused) {
-      log.Stop();
+      log.Stop("refused: no real-time privileges");
       throw core::ConfigError("--require-rt: real-time privileges were not granted (" + grant.Describe() +
                               "); run as root or with CAP_SYS_NICE/CAP_IPC_LOCK and RLIMIT_RTPRIO/MEMLOCK");
     }
   } else {
     rc = loop.Run();
   }
-  log.Stop();
+  log.Stop(rc == 0 ? "closed" : "closed after a fault");
+  // log.csv / timing.csv: the flight log converted by the reader strider-log csv uses.
+  if (!cli.on("--no-csv")) {
+    flog::RunFiles files;
+    std::string err;
+    if (!flog::RunFiles::Find(log.run_dir(), &files, &err)) {
+      std::fprintf(stderr, "strider-sim: log.csv: %s\n", err.c_str());
+    } else {
+      for (const char* view : {"log", "timing"}) {
+        const std::string path = out + "/" + view + ".csv";
+        std::FILE* f = std::fopen(path.c_str(), "w");
+        flog::CsvOptions co;
+        co.view = view;
+        const long long rows = f != nullptr ? flog::WriteCsv(files, co, f, &err) : -1;
+        const bool closed = f != nullptr && std::fclose(f) == 0;
+        if (rows < 0 || !closed)
+          std::fprintf(stderr, "strider-sim: %s: %s\n", path.c_str(), f == nullptr ? "cannot create" : err.c_str());
+      }
+    }
+  }
   WriteFootsteps(out + "/footsteps.csv", controller);
   {
     std::ofstream o(out + "/obstacles.csv");
@@ -324,6 +381,7 @@ int Main(int argc, char** argv) {
   j.Number("max_estimation_error_m", observer.max_estimation_error());
   j.Integer("wbc_failures", static_cast<long long>(st.wbc_failures));
   j.Integer("log_drops", static_cast<long long>(log.drops()));
+  LogSummaryJson(j, log);
   j.String("time_mode", realtime ? "realtime" : "lockstep");
   if (realtime) {
     j.Integer("overruns", static_cast<long long>(st.overruns));

@@ -3,3 +3,6 @@
 
 # ---- [can] (issue 7): strider-busim, the CAN-side simulator (tools/busim) ----
 add_subdirectory(busim)
+
+# ---- [logs]: strider-log, the flight log reader (tools/log) ----
+add_subdirectory(log)

@@ -146,49 +146,165 @@ void RtLoop::SuperviseAndWrite(std::uint64_t cycle, double t, const TickIo& io) 
 
 void RtLoop::Record(std::uint64_t cycle, double t, const TickIo& io, double tick_start_us) noexcept {
   const locomotion::Telemetry& tel = ctl_.telemetry();
-  LogRecord rec;
-  rec.t = t;
-  rec.cycle = cycle;
-  rec.mode = static_cast<std::uint8_t>(mode_);
-  rec.faults = supervisor_.faults().mask();
-  rec.est_base = tel.state.q.head<3>();
+  LogRecord& rec = rec_;  // a member: the record is ~1.7 kB, filled in place
+  StateRecord& s = rec.state;
+  s = StateRecord{};
+  s.t = t;
+  s.cycle = cycle;
+  s.mode = static_cast<std::uint8_t>(mode_);
+  s.faults = static_cast<std::uint32_t>(supervisor_.faults().mask());
+  Put3(s.est, tel.state.q.head<3>());
   const core::Quat qb(tel.state.q(6), tel.state.q(3), tel.state.q(4), tel.state.q(5));
   // Z-Y-X (yaw, pitch, roll) in the usual ranges (|roll|, |yaw| <= pi, |pitch| <= pi/2); Eigen's eulerAngles()
   // puts its first angle in [0, pi] and so flips all three near yaw = 0.
   const core::Mat3 R = qb.toRotationMatrix();
-  rec.rpy = core::Vec3(std::atan2(R(2, 1), R(2, 2)), std::asin(std::clamp(-R(2, 0), -1.0, 1.0)),
-                       std::atan2(R(1, 0), R(0, 0)));
-  rec.com = tel.com;
-  rec.com_ref = tel.com_ref;
+  s.rpy[0] = static_cast<float>(std::atan2(R(2, 1), R(2, 2)));
+  s.rpy[1] = static_cast<float>(std::asin(std::clamp(-R(2, 0), -1.0, 1.0)));
+  s.rpy[2] = static_cast<float>(std::atan2(R(1, 0), R(0, 0)));
+  const core::Vec3 v_world = R * tel.state.v.head<3>();
+  Put3(s.est_v, v_world);
+  Put3(s.com, tel.com);
+  Put3(s.com_ref, tel.com_ref);
   for (std::size_t f = 0; f < 2; ++f) {
-    rec.foot[f] = tel.foot[f];
-    rec.stance[f] = tel.stance[f] ? 1 : 0;
-    rec.foot_ref[f] = tel.foot_ref[f];
-    rec.fz[f] = tel.foot_force[f].z();
+    Put3(s.foot[f], tel.foot[f]);
+    s.stance[f] = tel.stance[f] ? 1 : 0;
+    Put3(s.foot_ref[f], tel.foot_ref[f]);
+    s.fz[f] = static_cast<float>(tel.foot_force[f].z());
   }
-  rec.mpc_seq = tel.mpc_seq;
-  rec.mpc_age = tel.mpc_age_s;
-  rec.plan_seq = tel.plan_seq;
-  rec.mpc_solved = tel.mpc_submitted ? 1 : 0;
-  rec.mpc_solve_ms = tel.mpc_submitted ? tel.mpc_solve_ms : 0.0;
-  rec.mpc_iterations = tel.mpc_submitted ? tel.mpc_iterations : 0;
-  rec.planner_ran = tel.planner_ran ? 1 : 0;
-  rec.planner_us = tel.planner_ran ? tel.planner_us : 0.0;
-  rec.planner_iterations = tel.planner_iterations;
-  rec.planner_clearance = std::isfinite(tel.planner_clearance_m) ? tel.planner_clearance_m : -1.0;
-  rec.planner_safe = tel.planner_safe ? 1 : 0;
-  rec.wbc_us = io.wbc_us;
-  rec.wbc_iterations = tel.wbc_iterations;
-  rec.wbc_status = static_cast<int>(tel.wbc_status);
+  s.mpc_seq = tel.mpc_seq;
+  s.mpc_age = static_cast<float>(tel.mpc_age_s);
+  s.plan_seq = tel.plan_seq;
+  s.mpc_solved = tel.mpc_submitted ? 1 : 0;
+  s.mpc_iterations = static_cast<std::uint16_t>(std::clamp(tel.mpc_submitted ? tel.mpc_iterations : 0, 0, 65535));
+  s.planner_ran = tel.planner_ran ? 1 : 0;
+  s.planner_iterations = static_cast<std::uint16_t>(std::clamp(tel.planner_iterations, 0, 65535));
+  s.planner_clearance = static_cast<float>(std::isfinite(tel.planner_clearance_m) ? tel.planner_clearance_m : -1.0);
+  s.planner_safe = tel.planner_safe ? 1 : 0;
+  s.wbc_iterations = static_cast<std::uint16_t>(std::clamp(tel.wbc_iterations, 0, 65535));
+  s.wbc_status = static_cast<std::int8_t>(tel.wbc_status);
+  s.planner_status = static_cast<std::int8_t>(tel.planner_status);
+
+  // Joints: what was measured and what was commanded this tick.
+  JointsRecord& j = rec.joints;
+  j.cycle = cycle;
+  for (int i = 0; i < kLogJoints; ++i) {
+    const auto k = static_cast<std::size_t>(i);
+    const core::JointMeasurement& m = joints_.joint[k];
+    const core::JointCommand& c = cmd_.joint[k];
+    j.q[k] = static_cast<float>(m.q);
+    j.qd[k] = static_cast<float>(m.qd);
+    j.tau[k] = static_cast<float>(m.tau);
+    j.temperature[k] = static_cast<std::int16_t>(std::clamp(m.temperature_c * 100.0, -32768.0, 32767.0));
+    j.error_flags[k] = m.error_flags;
+    j.age[k] = static_cast<std::uint8_t>(std::min<std::uint32_t>(m.age_cycles, 255));
+    j.q_des[k] = static_cast<float>(c.q_des);
+    j.qd_des[k] = static_cast<float>(c.qd_des);
+    j.tau_ff[k] = static_cast<float>(c.tau_ff);
+    j.kp[k] = static_cast<float>(c.kp);
+    j.kd[k] = static_cast<float>(c.kd);
+  }
+
+  // The obstacle set the controller has (what arrived from outside).
+  ObstaclesRecord& o = rec.obstacles;
+  o.cycle = cycle;
+  o.t_meas = obstacles_.t;
+  o.count = static_cast<std::uint8_t>(std::clamp(obstacles_.count, 0, kLogObstacles));
+  for (int i = 0; i < kLogObstacles; ++i) {
+    const auto k = static_cast<std::size_t>(i);
+    const core::ObstacleState& ob = obstacles_.obstacle[k];
+    const bool on = i < o.count;
+    for (int a = 0; a < 3; ++a) {
+      o.p[a][k] = on ? static_cast<float>(ob.p_WO(a)) : 0.0F;
+      o.v[a][k] = on ? static_cast<float>(ob.v_WO(a)) : 0.0F;
+      o.size[a][k] = on ? static_cast<float>(ob.size(a)) : 0.0F;
+    }
+    o.id[k] = on ? ob.id : 0;
+    o.shape[k] = on ? static_cast<std::uint8_t>(ob.shape) : 0;
+  }
+
+  TimingRecord& tm = rec.timing;
+  tm.cycle = cycle;
+  tm.mono_ns = static_cast<std::uint64_t>(tick_start_us * 1e3);
+  tm.wbc_us = static_cast<float>(io.wbc_us);
+  tm.planner_us = static_cast<float>(tel.planner_ran ? tel.planner_us : 0.0);
+  tm.mpc_solve_ms = static_cast<float>(tel.mpc_submitted ? tel.mpc_solve_ms : 0.0);
+  rec.has_truth = false;
+
   if (observer_ != nullptr) observer_->OnTick(cycle, t, mode_, &rec);
-  rec.tick_us = NowUs() - tick_start_us;
-  stats_.tick_us.Add(rec.tick_us);
+  const double tick_us = NowUs() - tick_start_us;
+  tm.tick_us = static_cast<float>(tick_us);
+  stats_.tick_us.Add(tick_us);
   if (log_ != nullptr) {
+    RecordEvents(cycle, t);
     log_->Push(rec);
     if (cfg_.lockstep && (cycle % 256) == 0) {
       const ScopedAllocPause pause;  // stands in for the log worker thread
       log_->Drain();
     }
+  }
+}
+
+void RtLoop::RecordEvents(std::uint64_t cycle, double t) noexcept {
+  (void)t;
+  // Mode changes and newly latched faults, as events (never decimated).
+  const auto mode = static_cast<std::uint8_t>(mode_);
+  if (mode != logged_mode_) {
+    EventRecord e;
+    e.cycle = cycle;
+    e.kind = static_cast<std::uint16_t>(EventKind::kMode);
+    e.code = mode;
+    e.value = logged_mode_;
+    (void)log_->PushEvent(e);
+    logged_mode_ = mode;
+  }
+  const std::uint64_t mask = supervisor_.faults().mask();
+  if (mask != logged_faults_) {
+    for (int id = 1; id < static_cast<int>(core::FaultId::kCount); ++id) {
+      const std::uint64_t bit = std::uint64_t{1} << static_cast<unsigned>(id);
+      if ((mask & bit) == 0 || (logged_faults_ & bit) != 0) continue;
+      const core::FaultRecord& f = supervisor_.faults().record(static_cast<core::FaultId>(id));
+      EventRecord e;
+      e.cycle = cycle;
+      e.kind = static_cast<std::uint16_t>(EventKind::kFault);
+      e.code = static_cast<std::uint16_t>(id);
+      e.index = f.index;
+      e.value = f.value;
+      e.value2 = static_cast<double>(f.cycle);
+      const char* name = core::ToString(f.id);
+      std::size_t n = 0;
+      while (name[n] != '\0' && n + 1 < sizeof e.text) {
+        e.text[n] = name[n];
+        ++n;
+      }
+      (void)log_->PushEvent(e);
+    }
+    logged_faults_ = mask;
+  }
+  // Contact plans, when they change.
+  const core::ContactPlan* plans[2] = {&ctl_.nominal_plan(), &ctl_.planned_plan()};
+  for (int k = 0; k < 2; ++k) {
+    const core::ContactPlan& p = *plans[k];
+    if (p.count == 0 || (p.seq == logged_plan_seq_[k] && p.count == logged_plan_count_[k])) continue;
+    logged_plan_seq_[k] = p.seq;
+    logged_plan_count_[k] = p.count;
+    PlanRecord& r = plan_rec_;
+    r = PlanRecord{};
+    r.cycle = cycle;
+    r.seq = p.seq;
+    r.kind = static_cast<std::uint8_t>(k);
+    r.count = static_cast<std::uint8_t>(std::clamp(p.count, 0, kLogContacts));
+    for (int i = 0; i < r.count; ++i) {
+      const auto n = static_cast<std::size_t>(i);
+      const core::Contact& c = p.contact[n];
+      r.foot[n] = c.foot;
+      r.x[n] = static_cast<float>(c.p_WS.x());
+      r.y[n] = static_cast<float>(c.p_WS.y());
+      r.z[n] = static_cast<float>(c.p_WS.z());
+      r.yaw[n] = static_cast<float>(c.yaw);
+      r.t_touchdown[n] = c.t_touchdown;
+      r.t_liftoff[n] = c.t_liftoff;
+    }
+    (void)log_->PushPlan(r);
   }
 }
 

@@ -97,6 +97,8 @@ class RtLoop {
   void SuperviseAndWrite(std::uint64_t cycle, double t, const TickIo& io) noexcept;
   /// The tick's log record, the observer, the tick statistics. @rt safe
   void Record(std::uint64_t cycle, double t, const TickIo& io, double tick_start_us) noexcept;
+  /// Mode changes, newly latched faults and changed contact plans into the log's event and plan rings. @rt safe
+  void RecordEvents(std::uint64_t cycle, double t) noexcept;
   /// Sleeps to the next absolute deadline; an overrun skips the missed periods (returns the advanced cycle). @rt safe
   std::uint64_t WaitForNextPeriod(std::uint64_t cycle) noexcept;
 
@@ -120,6 +122,13 @@ class RtLoop {
   std::int64_t t0_ns_ = 0;
   std::int64_t deadline_ns_ = 0;
   int consecutive_overruns_ = 0;
+  // Log state of the loop (what was logged last; records filled in place).
+  LogRecord rec_;
+  PlanRecord plan_rec_;
+  std::uint8_t logged_mode_ = 0;
+  std::uint64_t logged_faults_ = 0;
+  std::uint32_t logged_plan_seq_[2] = {0, 0};
+  int logged_plan_count_[2] = {0, 0};
 };
 
 }  // namespace strider::firmware
