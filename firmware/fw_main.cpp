@@ -23,6 +23,7 @@
 #include "control/locomotion/controller.hpp"
 #include "firmware/runtime/fault_json.hpp"
 #include "firmware/runtime/json_writer.hpp"
+#include "firmware/runtime/log_flags.hpp"
 #include "firmware/runtime/log_sink.hpp"
 #include "firmware/runtime/mpc_runtime.hpp"
 #include "firmware/runtime/startup.hpp"
@@ -109,7 +110,10 @@ int Main(int argc, char** argv) {
                 LoopConfig{}.damping_s);
   cli.AddDouble("--shutdown-s", 0.0, 10.0, "damping time before the drivers are disabled [s]", 0.2);
   cli.AddDouble("--probe-timeout", 0.1, 600.0, "start-up: wait this long for every driver and the IMU [s]", 2.0);
-  cli.AddString("--out", "DIR", "write summary.json and the per-tick log here");
+  cli.AddString("--out", "ROOT",
+                "log root: each run writes its flight log and summary.json into a new directory ROOT/run-N-TIME "
+                "(ROOT/latest points at it; previous runs stay, within --log-budget-mb)");
+  AddLogFlags(&cli, LogFlagDefaults{});  // robot: 100 Hz, full rate 120 s before / 60 s after a fault
   cli.AddInt("--rt-priority", 0, 99, "SCHED_FIFO priority of the RT loop (0: SCHED_OTHER)", 0);
   cli.AddInt("--rt-cpu", -1, 1023, "pin the RT loop to this CPU (-1: no affinity)", -1);
   cli.AddSwitch("--require-rt", "refuse to run unless memory locking and the requested priority/affinity are granted");
@@ -186,11 +190,18 @@ int Main(int argc, char** argv) {
   locomotion::Controller& controller = stack.controller();
   std::unique_ptr<LogSink> log;
   if (cli.given("--out")) {
-    std::error_code ec;
-    fs::create_directories(cli.str("--out"), ec);
-    if (ec) throw core::ConfigError("--out: cannot create '" + cli.str("--out") + "': " + ec.message());
+    LogOptions lo = LogOptionsFromFlags(cli);
+    lo.program = "strider-fw";
+    lo.root = cli.str("--out");
+    lo.rate_hz = params.rate_hz;
+    lo.lockstep = bus_paced;
+    lo.fsync_s = bus_paced ? 0.0 : 2.0;
+    const std::string version = VersionText("strider-fw");
+    lo.info = {{"version", version.substr(0, version.find('\n'))}, {"scenario", scenario.name},
+               {"pace", bus_paced ? "bus" : "wall"}};
     log = std::make_unique<LogSink>();
-    log->Open(cli.str("--out"));
+    log->Open(lo);
+    if (!quiet) std::fprintf(stderr, "strider-fw: flight log in %s\n", log->run_dir().c_str());
     if (!bus_paced) log->StartWorker();
   }
 
@@ -242,7 +253,7 @@ int Main(int argc, char** argv) {
   const core::Status sd = bus.Shutdown(clock, period_ns,
                                        static_cast<int>(std::llround(cli.num("--shutdown-s") * params.rate_hz)),
                                        params.damping_kd);
-  if (log) log->Stop();
+  if (log) log->Stop(rc == 0 ? "closed" : "closed after a fault");
 
   // Result.
   const LoopStats& st = loop.stats();
@@ -286,6 +297,7 @@ int Main(int argc, char** argv) {
     << " mpc_solves=" << mpc_client.solves() << " mpc_failures=" << mpc_client.failures()
     << " shutdown=" << (sd == core::Status::kOk ? "ok" : core::ToString(sd));
   for (int b = 0; b < bus.num_buses(); ++b) o << " state_" << bus.interface(b) << "=" << sc::ToString(bus.stats(b).state);
+  if (log) o << " " << LogResultFields(*log);
   std::printf("%s\n", o.str().c_str());
   std::fflush(stdout);
 
@@ -316,8 +328,9 @@ int Main(int argc, char** argv) {
           .EndObject();
     }
     j.EndArray();
+    LogSummaryJson(j, *log);
     j.EndObject();
-    std::ofstream(cli.str("--out") + "/summary.json") << j.str() << "\n";
+    std::ofstream(log->run_dir() + "/summary.json") << j.str() << "\n";
   }
   if (rc != 0) {
     const core::FaultRecord& f = faults.first();

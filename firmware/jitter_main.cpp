@@ -177,7 +177,7 @@ int Main(int argc, char** argv) {
   cli.AddInt("--hist-max-us", 1, static_cast<std::int64_t>(kTrackedUs),
              "histogram range printed and written [us] (1 us bins; larger values count as overflow)", 2000);
   cli.AddSwitch("--no-histogram", "do not print the histogram (the JSON still has it)");
-  cli.AddString("--log-dir", "DIR", "also run the log path: LogWorker thread writing DIR/log.csv, DIR/timing.csv", "");
+  cli.AddString("--log-dir", "DIR", "also run the log path: LogWorker thread writing the flight log (every tick) into DIR", "");
   cli.AddString("--config", "FILE", kConfigFlagHelp, "");
   cli.AddString("--model", "FILE", "robot model file (URDF)", DataDir() + "/robot/draco3.urdf");
   cli.AddSwitch("--quiet", "print only the summary lines");
@@ -242,7 +242,13 @@ int Main(int argc, char** argv) {
   LogSink log;
   const bool logging = cli.given("--log-dir");
   if (logging) {
-    log.Open(cli.str("--log-dir"));
+    LogOptions lo;
+    lo.program = "strider-jitter";
+    lo.run_dir = cli.str("--log-dir");
+    lo.rate_hz = params.rate_hz;
+    lo.log_rate_hz = 0.0;  // every tick: the log path at its full load
+    lo.lockstep = false;
+    log.Open(lo);
     log.StartWorker();
   }
   RtLoop loop(*loop_hal, stack.controller(), desc, stack.loop_config(), logging ? &log : nullptr, stepper.get());

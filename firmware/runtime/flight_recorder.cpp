@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <array>
 #include <cerrno>
+#include <csignal>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -215,10 +216,11 @@ flog::Schema MakeLogSchema(bool truth) {
   {
     StreamBuilder<JointsRecord> b(static_cast<std::uint16_t>(LogStream::kJoints), "joints", "tick");
     b.Add(&JointsRecord::cycle, "cycle");
-    b.Add(&JointsRecord::q, "q", "rad", 1.0, "joint").Add(&JointsRecord::qd, "qd", "rad/s", 1.0, "joint");
-    b.Add(&JointsRecord::tau, "tau", "N.m", 1.0, "joint");
-    b.Add(&JointsRecord::q_des, "q_des", "rad", 1.0, "joint").Add(&JointsRecord::qd_des, "qd_des", "rad/s", 1.0, "joint");
-    b.Add(&JointsRecord::tau_ff, "tau_ff", "N.m", 1.0, "joint");
+    b.Add(&JointsRecord::q, "q", "rad", kLogQScale, "joint").Add(&JointsRecord::qd, "qd", "rad/s", kLogQdScale, "joint");
+    b.Add(&JointsRecord::tau, "tau", "N.m", kLogTauScale, "joint");
+    b.Add(&JointsRecord::q_des, "q_des", "rad", kLogQScale, "joint");
+    b.Add(&JointsRecord::qd_des, "qd_des", "rad/s", kLogQdScale, "joint");
+    b.Add(&JointsRecord::tau_ff, "tau_ff", "N.m", kLogTauScale, "joint");
     b.Add(&JointsRecord::kp, "kp", "N.m/rad", 1.0, "joint").Add(&JointsRecord::kd, "kd", "N.m.s/rad", 1.0, "joint");
     b.Add(&JointsRecord::temperature, "temperature", "degC", 0.01, "joint");
     b.Add(&JointsRecord::error_flags, "error_flags", "bits", 1.0, "joint");
@@ -538,7 +540,7 @@ struct FlightRecorder::Impl {
         used += block.size();
       }
     }
-    if (!opt.lockstep || opt.fsync_s > 0.0) (void)::fdatasync(tr.fd);
+    if (!opt.lockstep && opt.fsync_s > 0.0) (void)::fdatasync(tr.fd);  // a closed segment is on the disk
     ::close(tr.fd);
     tr.fd = -1;
     File f;
@@ -648,7 +650,18 @@ struct FlightRecorder::Impl {
     const auto* b = static_cast<const std::uint8_t*>(rec);
     p.buf.insert(p.buf.end(), b, b + p.size);
     ++p.count;
-    if (p.buf.size() + p.size > kMaxBlockRaw || (flush_by_time && t - p.first_t >= opt.flush_s)) Flush(tr, p);
+    // Events are written at once (a fault's event must survive the crash that may follow it).
+    if (p.buf.size() + p.size > kMaxBlockRaw || (flush_by_time && t - p.first_t >= opt.flush_s) ||
+        (flush_by_time && p.id == static_cast<std::uint16_t>(LogStream::kEvents)))
+      Flush(tr, p);
+  }
+
+  /// Every stream whose oldest pending record is flush_s old in loop time (streams that got no record lately).
+  void FlushAged(double t) {
+    for (Tier& tr : tiers)
+      if (tr.enabled)
+        for (Pending& p : tr.streams)
+          if (p.count > 0 && t - p.first_t >= opt.flush_s) Flush(tr, p);
   }
 
   void AppendBoth(std::size_t slot, const void* rec, double t) {
@@ -664,6 +677,8 @@ FlightRecorder::~FlightRecorder() {
 }
 
 void FlightRecorder::Open(const LogOptions& options) {
+  // A file-size limit (RLIMIT_FSIZE) must degrade the log, not kill the robot: write() then fails with EFBIG.
+  std::signal(SIGXFSZ, SIG_IGN);
   opt_ = options;
   Impl& m = *impl_;
   m.opt = options;
@@ -743,8 +758,8 @@ void FlightRecorder::Open(const LogOptions& options) {
   m.segment_bytes = std::min(options.segment_bytes, std::max<std::uint64_t>(256u << 10, options.budget_bytes / 8));
   m.enc.Reserve(kMaxBlockRaw);
   m.block.reserve(kMaxBlockRaw + 1024);
-  if (!m.OpenFile(m.tiers[0], 0.0))
-    throw core::ConfigError("log: cannot write in '" + run_dir_ + "': " + c_.last_error);
+  // A full disk or an exhausted budget at start-up degrades the log like later on (the robot must still run).
+  if (!m.OpenFile(m.tiers[0], 0.0)) m.Lose(m.tiers[0], 0, c_.last_error.c_str());
   open_ = true;
   EventRecord e;
   e.kind = static_cast<std::uint16_t>(EventKind::kRunStart);
@@ -771,6 +786,7 @@ void FlightRecorder::AddTick(const LogRecord& r) {
     if (r.obstacles.count > 0 || tr.last_obstacles > 0) m.Append(tr, Slot(LogStream::kObstacles), &r.obstacles, t);
     tr.last_obstacles = r.obstacles.count;
   }
+  m.FlushAged(t);
 }
 
 void FlightRecorder::AddEvent(const EventRecord& e) {

@@ -20,6 +20,7 @@
 #pragma once
 
 #include <array>
+#include <climits>
 #include <cstdint>
 
 #include "control/core/robot_dims.hpp"
@@ -71,10 +72,25 @@ struct TruthRecord {
 };
 static_assert(sizeof(TruthRecord) == 8 + 4 * (3 + 4 + 3 + 3 + 6 + 1 + 3 * kLogObstacles) + 8, "TruthRecord: no padding");
 
+/// Joint positions, rates and torques are fixed-point (value = stored * scale): finer than the encoders and torque
+/// estimates, and slowly changing integers compress ~10x better than floats whose low mantissa bits are noise.
+/// INT32_MIN stands for a value that was not finite; values beyond the range saturate.
+inline constexpr double kLogQScale = 1e-5;    ///< [rad]
+inline constexpr double kLogQdScale = 1e-4;   ///< [rad/s]
+inline constexpr double kLogTauScale = 1e-3;  ///< [N m]
+
+inline std::int32_t LogFixed(double v, double scale) noexcept {
+  if (!(v == v)) return INT32_MIN;
+  const double x = v / scale;
+  if (x >= 2147483647.0) return INT32_MAX;
+  if (x <= -2147483647.0) return INT32_MIN + 1;
+  return static_cast<std::int32_t>(x < 0.0 ? x - 0.5 : x + 0.5);
+}
+
 struct JointsRecord {
   std::uint64_t cycle = 0;
-  float q[kLogJoints] = {}, qd[kLogJoints] = {}, tau[kLogJoints] = {};  ///< measured [rad, rad/s, N m]
-  float q_des[kLogJoints] = {}, qd_des[kLogJoints] = {}, tau_ff[kLogJoints] = {};  ///< command
+  std::int32_t q[kLogJoints] = {}, qd[kLogJoints] = {}, tau[kLogJoints] = {};  ///< measured (fixed point)
+  std::int32_t q_des[kLogJoints] = {}, qd_des[kLogJoints] = {}, tau_ff[kLogJoints] = {};  ///< command
   float kp[kLogJoints] = {}, kd[kLogJoints] = {};
   std::int16_t temperature[kLogJoints] = {};  ///< [0.01 degC]
   std::uint8_t error_flags[kLogJoints] = {};

@@ -11,6 +11,8 @@ double WallS() {
 }
 }  // namespace
 
+LogSink::LogSink() : rings_(std::make_unique<Rings>()) {}
+
 LogSink::~LogSink() { Stop("closed (destructor)"); }
 
 void LogSink::Open(const LogOptions& options) {
@@ -23,11 +25,11 @@ std::size_t LogSink::Drain() {
   std::size_t n = 0;
   // Events and plans first: a fault's event pins the full-rate window before the ticks after it are written.
   EventRecord e;
-  while (events_.Pop(&e)) recorder_.AddEvent(e);
-  while (plans_.Pop(&plan_scratch_)) recorder_.AddPlan(plan_scratch_);
+  while (rings_->events.Pop(&e)) recorder_.AddEvent(e);
+  while (rings_->plans.Pop(&plan_scratch_)) recorder_.AddPlan(plan_scratch_);
   OperatorRecord o;
-  while (operator_.Pop(&o)) recorder_.AddOperator(o);
-  while (ring_.Pop(&scratch_)) {
+  while (rings_->ops.Pop(&o)) recorder_.AddOperator(o);
+  while (rings_->ticks.Pop(&scratch_)) {
     recorder_.AddTick(scratch_);
     ++n;
   }

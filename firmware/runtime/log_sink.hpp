@@ -7,6 +7,7 @@
 
 #include <atomic>
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <thread>
 
@@ -23,7 +24,7 @@ class LogSink {
   static constexpr std::size_t kPlanCapacity = 64;
   static constexpr std::size_t kOperatorCapacity = 256;
 
-  LogSink() = default;
+  LogSink();  ///< the rings (~7 MB) are allocated here, on the heap
   ~LogSink();
   LogSink(const LogSink&) = delete;
   LogSink& operator=(const LogSink&) = delete;
@@ -31,12 +32,12 @@ class LogSink {
   /// Creates the run directory and the first segment. @throws core::ConfigError. @rt init-only
   void Open(const LogOptions& options);
   /// Producer side (the RT loop's thread). @rt safe
-  bool Push(const LogRecord& r) noexcept { return ring_.Push(r); }
-  bool PushEvent(const EventRecord& e) noexcept { return events_.Push(e); }
-  bool PushPlan(const PlanRecord& p) noexcept { return plans_.Push(p); }
+  bool Push(const LogRecord& r) noexcept { return rings_->ticks.Push(r); }
+  bool PushEvent(const EventRecord& e) noexcept { return rings_->events.Push(e); }
+  bool PushPlan(const PlanRecord& p) noexcept { return rings_->plans.Push(p); }
   /// Reserved for [ops]: the thread that judges operator commands (one producer) logs each with its verdict.
   /// @rt safe
-  bool PushOperator(const OperatorRecord& o) noexcept { return operator_.Push(o); }
+  bool PushOperator(const OperatorRecord& o) noexcept { return rings_->ops.Push(o); }
   /// Consumer side: hands every queued record to the writer. Returns how many ticks.
   std::size_t Drain();
   /// Starts a LogWorker thread draining every `period_ms` (real-time mode).
@@ -45,7 +46,7 @@ class LogSink {
   void Stop(const std::string& end_text = "closed");
   /// Records refused by a full ring (all rings).
   std::uint64_t drops() const noexcept {
-    return ring_.drops() + events_.drops() + plans_.drops() + operator_.drops();
+    return rings_->ticks.drops() + rings_->events.drops() + rings_->plans.drops() + rings_->ops.drops();
   }
   std::uint64_t written() const noexcept { return written_; }
   bool open() const noexcept { return opened_; }
@@ -54,10 +55,13 @@ class LogSink {
   const std::string& run_dir() const noexcept { return recorder_.run_dir(); }
 
  private:
-  core::SpscRing<LogRecord, kCapacity> ring_;
-  core::SpscRing<EventRecord, kEventCapacity> events_;
-  core::SpscRing<PlanRecord, kPlanCapacity> plans_;
-  core::SpscRing<OperatorRecord, kOperatorCapacity> operator_;
+  struct Rings {
+    core::SpscRing<LogRecord, kCapacity> ticks;
+    core::SpscRing<EventRecord, kEventCapacity> events;
+    core::SpscRing<PlanRecord, kPlanCapacity> plans;
+    core::SpscRing<OperatorRecord, kOperatorCapacity> ops;
+  };
+  std::unique_ptr<Rings> rings_;
   FlightRecorder recorder_;
   bool opened_ = false;
   std::uint64_t written_ = 0;

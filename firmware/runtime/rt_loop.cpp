@@ -191,15 +191,15 @@ void RtLoop::Record(std::uint64_t cycle, double t, const TickIo& io, double tick
     const auto k = static_cast<std::size_t>(i);
     const core::JointMeasurement& m = joints_.joint[k];
     const core::JointCommand& c = cmd_.joint[k];
-    j.q[k] = static_cast<float>(m.q);
-    j.qd[k] = static_cast<float>(m.qd);
-    j.tau[k] = static_cast<float>(m.tau);
+    j.q[k] = LogFixed(m.q, kLogQScale);
+    j.qd[k] = LogFixed(m.qd, kLogQdScale);
+    j.tau[k] = LogFixed(m.tau, kLogTauScale);
     j.temperature[k] = static_cast<std::int16_t>(std::clamp(m.temperature_c * 100.0, -32768.0, 32767.0));
     j.error_flags[k] = m.error_flags;
     j.age[k] = static_cast<std::uint8_t>(std::min<std::uint32_t>(m.age_cycles, 255));
-    j.q_des[k] = static_cast<float>(c.q_des);
-    j.qd_des[k] = static_cast<float>(c.qd_des);
-    j.tau_ff[k] = static_cast<float>(c.tau_ff);
+    j.q_des[k] = LogFixed(c.q_des, kLogQScale);
+    j.qd_des[k] = LogFixed(c.qd_des, kLogQdScale);
+    j.tau_ff[k] = LogFixed(c.tau_ff, kLogTauScale);
     j.kp[k] = static_cast<float>(c.kp);
     j.kd[k] = static_cast<float>(c.kd);
   }

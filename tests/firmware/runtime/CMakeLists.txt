@@ -3,9 +3,16 @@
 # proofs (counter + Eigen's malloc guard), the callgrind tick budget, and the strider-jitter timing check.
 strider_add_test(NAME linear_histogram_test SRCS linear_histogram_test.cpp LABELS unit)
 strider_add_test(NAME rt_loop_mode_test SRCS rt_loop_mode_test.cpp LABELS unit DEPS strider::runtime)
-# The log path's threads, built from its source alone (so the TSan build needs no runtime library).
-strider_add_test(NAME log_sink_threads_test SRCS log_sink_threads_test.cpp ${PROJECT_SOURCE_DIR}/firmware/runtime/log_sink.cpp
-                 LABELS unit threads DEPS strider::core)
+# The log path's threads, built from its sources alone (so the TSan build needs no runtime library).
+set(LOG_PATH_SRCS ${PROJECT_SOURCE_DIR}/firmware/runtime/log_sink.cpp ${PROJECT_SOURCE_DIR}/firmware/runtime/flight_recorder.cpp
+    ${PROJECT_SOURCE_DIR}/firmware/loaders/flight_log.cpp)
+find_package(ZLIB REQUIRED)
+strider_add_test(NAME log_sink_threads_test SRCS log_sink_threads_test.cpp ${LOG_PATH_SRCS}
+                 LABELS unit threads DEPS strider::core ZLIB::ZLIB)
+target_compile_definitions(log_sink_threads_test PRIVATE STRIDER_HAVE_ZLIB=1)
+# [logs] The flight recorder: format round trip, torn and corrupt blocks, rotation, the budget over a modelled
+# 24 h, the free-space guard, write errors, fault windows, run directories (never overwriting).
+strider_add_test(NAME flight_recorder_test SRCS flight_recorder_test.cpp LABELS unit DEPS strider::runtime TIMEOUT 300)
 if(STRIDER_WITH_IPOPT)
   strider_add_test(NAME mpc_handoff_test SRCS mpc_handoff_test.cpp LABELS unit threads DEPS strider::mpc TIMEOUT 900)
 endif()
@@ -27,14 +34,15 @@ set(RT_PATH_SRCS
   control/mpc/plan_interpolation.cpp
   control/locomotion/controller.cpp control/locomotion/standing_configuration.cpp
   firmware/loaders/params.cpp firmware/runtime/rt_loop.cpp firmware/runtime/log_sink.cpp
+  firmware/runtime/flight_recorder.cpp firmware/loaders/flight_log.cpp
   firmware/loaders/urdf_loader.cpp firmware/loaders/yaml_fields.cpp firmware/loaders/data_dir.cpp)
 list(TRANSFORM RT_PATH_SRCS PREPEND ${PROJECT_SOURCE_DIR}/)
 strider_add_test(NAME rt_path_eigen_guard_test LABELS unit no_alloc
   SRCS rt_path_eigen_guard_test.cpp ${RT_PATH_SRCS}
-  DEPS strider::core yaml-cpp PkgConfig::URDFDOM)
+  DEPS strider::core yaml-cpp PkgConfig::URDFDOM ZLIB::ZLIB)
 if(TARGET rt_path_eigen_guard_test)  # not in sanitizer builds
   target_compile_options(rt_path_eigen_guard_test PRIVATE -UNDEBUG)
-  target_compile_definitions(rt_path_eigen_guard_test PRIVATE EIGEN_RUNTIME_NO_MALLOC
+  target_compile_definitions(rt_path_eigen_guard_test PRIVATE EIGEN_RUNTIME_NO_MALLOC STRIDER_HAVE_ZLIB=1
     STRIDER_SOURCE_DATA_DIR="${PROJECT_SOURCE_DIR}/firmware")
 endif()
 

@@ -105,7 +105,10 @@ WalkRun RunWalk(double duration_s, AllocPerTick* observer) {
   sim::SimHal sim_hal(world);
   (void)sim_hal.joints().Enable();
   LogSink log;
-  log.Open(::testing::TempDir());
+  LogOptions lo;
+  lo.run_dir = ::testing::TempDir() + "/rt_loop_alloc_sim_log";
+  lo.rate_hz = params.rate_hz;
+  log.Open(lo);
   RtLoop loop(sim_hal.hal(), stack.controller(), desc, stack.loop_config(), &log, observer);
   WalkRun r;
   r.rc = loop.Run();

@@ -81,7 +81,7 @@ class ScriptedObserver final : public TickObserver {
  public:
   explicit ScriptedObserver(std::size_t capacity = 20000) { ticks.reserve(capacity); }
   void OnTick(std::uint64_t cycle, double t, Mode mode, LogRecord* rec) noexcept override {
-    if (ticks.size() < ticks.capacity()) ticks.push_back(TickRecord{cycle, t, mode, rec->faults});
+    if (ticks.size() < ticks.capacity()) ticks.push_back(TickRecord{cycle, t, mode, rec->state.faults});
     if (on_tick) on_tick(cycle, t, mode);
   }
   void OnHalRead(std::uint64_t cycle, core::FaultSet* faults) noexcept override {
