@@ -6,3 +6,6 @@ add_subdirectory(busim)
 
 # ---- [ops]: strider-ctl over LCM (tools/ctl) ----
 add_subdirectory(ctl)
+
+# ---- [logs]: strider-log, the flight log reader (tools/log) ----
+add_subdirectory(log)
