@@ -55,7 +55,9 @@ void ValidateConfig(const MpcConfig& c) {
   Require(s.max_iter_warm >= 0 && s.max_iter_warm <= 10000, "solver.max_iter_warm", "in [0, 10000]");
   Require(s.max_iter_cold >= 0 && s.max_iter_cold <= 10000, "solver.max_iter_cold", "in [0, 10000]");
   Require(Pos(s.tol), "solver.tol", "> 0");
+  Require(Pos(s.compl_inf_tol), "solver.compl_inf_tol", "> 0");
   Require(Pos(s.acceptable_tol), "solver.acceptable_tol", "> 0");
+  Require(Pos(s.acceptable_dual_inf_tol), "solver.acceptable_dual_inf_tol", "> 0");
   Require(s.acceptable_iter >= 0, "solver.acceptable_iter", ">= 0");
   Require(Pos(s.constr_viol_tol), "solver.constr_viol_tol", "> 0");
   Require(Pos(s.acceptable_constr_viol_tol), "solver.acceptable_constr_viol_tol", "> 0");

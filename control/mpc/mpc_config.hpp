@@ -29,21 +29,30 @@ struct MpcWeights {
 
 /// Ipopt options and the receding-horizon policy.
 struct MpcSolverOptions {
-  int max_iter_warm = 30;         ///< iteration cap of a warm-started solve (real time: the budget cuts first)
-  int max_iter_cold = 100;        ///< iteration cap of a cold solve
-  double tol = 1e-3;              ///< Ipopt `tol` (scaled NLP error)
-  double acceptable_tol = 1e-2;   ///< Ipopt `acceptable_tol`
-  int acceptable_iter = 1;        ///< Ipopt `acceptable_iter` (consecutive acceptable iterates to stop)
-  double constr_viol_tol = 1e-4;  ///< Ipopt `constr_viol_tol` (dynamics defects) [m, rad, m/s]
+  /// Iteration cap of a warm-started solve: above the most any solve of the paper's scenarios needs (9 in the ODE
+  /// simulation), so that a cap is the exception; a capped iterate is still published when it meets the dynamics.
+  int max_iter_warm = 15;
+  int max_iter_cold = 100;  ///< iteration cap of a cold solve
+  // Converged ("optimal", Solve_Succeeded): scaled NLP error <= tol, defects <= constr_viol_tol, complementarity
+  // <= compl_inf_tol. Acceptable (the usual stop, Solved_To_Acceptable_Level): the first iterate with defects <=
+  // acceptable_constr_viol_tol, complementarity <= 1e-2 (Ipopt's acceptable_compl_inf_tol) and dual infeasibility
+  // <= acceptable_dual_inf_tol: a feasible plan, as far from optimal as one more receding-horizon solve corrects.
+  double tol = 1e-2;                      ///< Ipopt `tol` (scaled NLP error)
+  double compl_inf_tol = 1e-2;            ///< Ipopt `compl_inf_tol` (its 1e-4 lies below mu_init_warm: never met)
+  double acceptable_tol = 1.0;            ///< Ipopt `acceptable_tol`
+  double acceptable_dual_inf_tol = 1.0;   ///< Ipopt `acceptable_dual_inf_tol` (its default, 1e10, checks nothing)
+  int acceptable_iter = 1;                ///< Ipopt `acceptable_iter` (consecutive acceptable iterates to stop)
+  double constr_viol_tol = 1e-4;          ///< Ipopt `constr_viol_tol` (dynamics defects) [m, rad, m/s]
   /// Ipopt `acceptable_constr_viol_tol`; also the dynamics defect up to which an iterate stopped by a cap or budget
   /// is published (1 cm, 1 cm/s, 0.01 rad/s: fine for a plan replaced a few tens of ms later).
   double acceptable_constr_viol_tol = 1e-2;
-  double mu_init_warm = 1e-3;     ///< Ipopt `mu_init` for warm starts (1e-4 stalls after pushes, FORMULATION.md)
+  double mu_init_warm = 3e-3;     ///< Ipopt `mu_init` for warm starts (FORMULATION.md §2 has the measured sweep)
   double bound_push_warm = 1e-6;  ///< warm_start_bound_push / _frac / slack_bound_push / mult_bound_push
   /// Wall-clock budget per solve, checked by Ipopt once per iteration (intermediate callback) [s]. <= 0 disables
   /// (lockstep simulation: only the iteration caps bound the solve, which keeps it deterministic).
   double time_budget_s = 0.05;
-  /// Ipopt `max_cpu_time` [s]: process CPU time (all threads), checked once per iteration. <= 0 disables.
+  /// CPU-time limit per solve [s]: process CPU time (all threads, like Ipopt's `max_cpu_time`), checked once per
+  /// iteration by the intermediate callback. <= 0 disables.
   double max_cpu_time_s = 0.06;
   /// A warm solve whose wall time exceeds this is "late" and treated as failed [s]. <= 0 disables.
   double late_after_s = 0.075;

@@ -1,14 +1,19 @@
 // SPDX-License-Identifier: MIT
-// MpcSolver over Ipopt 3.11: the TNLP adapter of SrbdProblem, receding-horizon options, warm starts, failure policy.
+// MpcSolver over Ipopt 3.11: the TNLP adapter of SrbdProblem, receding-horizon options, warm starts, budgets, work
+// counters and the outcome policy (optimal / acceptable / capped / failed, previous plan kept on failure).
 #include "control/mpc/mpc_solver.hpp"
 
 #include <IpIpoptApplication.hpp>
 #include <IpIpoptData.hpp>
+#include <IpJournalist.hpp>
 #include <IpTNLP.hpp>
 #include <IpTimingStatistics.hpp>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdarg>
+#include <cstring>
+#include <ctime>
 #include <sstream>
 #include <string>
 
@@ -18,8 +23,24 @@
 #include "control/mpc/srbd_problem.hpp"
 #include "control/mpc/warm_start.hpp"
 
+// Ipopt 3.11 times every phase of every iteration (TimedTask, always on: 3.11 has no timing_statistics option) and
+// reads the process CPU and system time with one getrusage() system call each, about a hundred calls per iteration:
+// 12 % of a warm solve's thread CPU time, measured side by side (FORMULATION.md §4). Defining the two readers here
+// overrides libipopt's (ELF symbol interposition: libipopt calls its exported functions through the PLT). They
+// return the steady clock: Ipopt's CPU-time figures become wall-clock figures, and its max_cpu_time would be a
+// wall-clock limit, so MpcSolver leaves it unlimited and checks its budgets in the intermediate callback.
+// Process-wide, but control/mpc is the only Ipopt user (DESIGN.md). With a static or -Bsymbolic libipopt the
+// override would have no effect (and do no harm).
+namespace Ipopt {
+Number CpuTime() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+Number SysTime() { return 0.0; }
+}  // namespace Ipopt
+
 namespace strider::mpc {
 
+using core::MpcOutcome;
 using core::MpcPlan;
 using core::Status;
 using core::Vec3;
@@ -30,6 +51,8 @@ using Clock = std::chrono::steady_clock;
 using P = SrbdProblem;
 using Ipopt::Index;
 using Ipopt::Number;
+
+constexpr double kSameTouchdownS = 1e-6;  // touchdown times this close belong to the same contact [s]
 
 double MsSince(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
 
@@ -46,17 +69,58 @@ class EvalTimer {
   Clock::time_point t0_;
 };
 
+// Counts the linear-algebra work of a run from Ipopt's own journal: Ipopt 3.11 reports it nowhere else. Its MUMPS
+// interface announces every numeric factorisation (job 2) and every solve (job 3) with a fixed message at
+// J_MOREDETAILED in J_LINEAR_ALGEBRA; the journal accepts only that category and level and compares the format
+// strings, so nothing is formatted. (The messages' arguments, CPU and wall clock readings, are computed by Ipopt
+// whether or not any journal accepts them.)
+class WorkJournal final : public Ipopt::Journal {
+ public:
+  WorkJournal() : Ipopt::Journal("strider-work", Ipopt::J_NONE) {
+    SetAllPrintLevels(Ipopt::J_NONE);
+    SetPrintLevel(Ipopt::J_LINEAR_ALGEBRA, Ipopt::J_MOREDETAILED);
+  }
+  void Reset() { factorizations_ = backsolves_ = 0; }
+  int factorizations() const { return factorizations_; }
+  int backsolves() const { return backsolves_; }
+
+ private:
+  static bool Starts(const char* s, const char* prefix) { return std::strncmp(s, prefix, std::strlen(prefix)) == 0; }
+  void Count(Ipopt::EJournalCategory category, Ipopt::EJournalLevel level, const char* text) {
+    if (category != Ipopt::J_LINEAR_ALGEBRA || level != Ipopt::J_MOREDETAILED) return;
+    if (Starts(text, "Calling MUMPS-2")) ++factorizations_;
+    if (Starts(text, "Calling MUMPS-3")) ++backsolves_;
+  }
+  void PrintImpl(Ipopt::EJournalCategory category, Ipopt::EJournalLevel level, const char* str) override {
+    Count(category, level, str);
+  }
+  void PrintfImpl(Ipopt::EJournalCategory category, Ipopt::EJournalLevel level, const char* pformat,
+                  va_list) override {
+    Count(category, level, pformat);
+  }
+  void FlushBufferImpl() override {}
+
+  int factorizations_ = 0;
+  int backsolves_ = 0;
+};
+
 // TNLP view of SrbdProblem. Every array it touches was sized in MpcSolver::Init; the callbacks only copy and evaluate.
 class SrbdTnlp final : public Ipopt::TNLP {
  public:
   SrbdTnlp(const P* prob, const Iterate* init, Iterate* sol) : prob_(prob), init_(init), sol_(sol) {}
 
-  void BeginRun(bool use_deadline, Clock::time_point deadline) {
+  // Budgets of one run: a wall-clock deadline, a process CPU-time limit (<= 0: none) and the fault injection that
+  // stops after the first iteration.
+  void BeginRun(bool use_deadline, Clock::time_point deadline, double cpu_limit_s, bool forced_stop) {
     use_deadline_ = use_deadline;
     deadline_ = deadline;
+    cpu_limit_s_ = cpu_limit_s;
+    cpu_start_ = cpu_limit_s > 0.0 ? std::clock() : 0;
+    forced_stop_ = forced_stop;
     eval_ms_ = 0.0;
     iterations_ = 0;
     regularized_ = 0;
+    function_evals_ = derivative_evals_ = 0;
     finalized_ = false;
     constraint_violation_ = 0.0;
     free_vars_ = 0;
@@ -64,6 +128,8 @@ class SrbdTnlp final : public Ipopt::TNLP {
   double eval_ms() const { return eval_ms_; }
   int iterations() const { return iterations_; }
   int regularized() const { return regularized_; }
+  int function_evals() const { return function_evals_; }
+  int derivative_evals() const { return derivative_evals_; }
   bool finalized() const { return finalized_; }
   double constraint_violation() const { return constraint_violation_; }
   int free_vars() const { return free_vars_; }
@@ -100,16 +166,19 @@ class SrbdTnlp final : public Ipopt::TNLP {
 
   bool eval_f(Index, const Number* x, bool, Number& obj_value) override {
     EvalTimer t(&eval_ms_);
+    ++function_evals_;
     obj_value = prob_->Objective(x);
     return std::isfinite(obj_value);
   }
   bool eval_grad_f(Index, const Number* x, bool, Number* grad_f) override {
     EvalTimer t(&eval_ms_);
+    ++derivative_evals_;
     prob_->Gradient(x, grad_f);
     return true;
   }
   bool eval_g(Index, const Number* x, bool, Index, Number* g) override {
     EvalTimer t(&eval_ms_);
+    ++function_evals_;
     prob_->Constraints(x, g);
     return true;
   }
@@ -118,6 +187,7 @@ class SrbdTnlp final : public Ipopt::TNLP {
     if (values == nullptr) {
       prob_->JacobianStructure(iRow, jCol);
     } else {
+      ++derivative_evals_;
       prob_->JacobianValues(x, values);
     }
     return true;
@@ -128,6 +198,7 @@ class SrbdTnlp final : public Ipopt::TNLP {
     if (values == nullptr) {
       prob_->HessianStructure(iRow, jCol);
     } else {
+      ++derivative_evals_;
       prob_->HessianValues(x, obj_factor, lambda, values);
     }
     return true;
@@ -151,8 +222,11 @@ class SrbdTnlp final : public Ipopt::TNLP {
                              Ipopt::IpoptCalculatedQuantities*) override {
     iterations_ = iter;
     if (regularization_size > 0.0) ++regularized_;
-    // Ipopt checks its own limits once per iteration; this adds a wall-clock budget (Ipopt 3.11 has only CPU time).
-    return !(use_deadline_ && Clock::now() > deadline_);
+    // The budgets, checked once per iteration (Ipopt 3.11 has no wall-clock limit, and its CPU-time reader is the
+    // steady clock here: see Ipopt::CpuTime above).
+    if (forced_stop_ && iter >= 1) return false;
+    if (use_deadline_ && Clock::now() > deadline_) return false;
+    return !(cpu_limit_s_ > 0.0 && static_cast<double>(std::clock() - cpu_start_) > cpu_limit_s_ * CLOCKS_PER_SEC);
   }
 
  private:
@@ -161,9 +235,14 @@ class SrbdTnlp final : public Ipopt::TNLP {
   Iterate* sol_;
   bool use_deadline_ = false;
   Clock::time_point deadline_{};
+  double cpu_limit_s_ = 0.0;
+  std::clock_t cpu_start_ = 0;
+  bool forced_stop_ = false;
   double eval_ms_ = 0.0;
   int iterations_ = 0;
   int regularized_ = 0;
+  int function_evals_ = 0;
+  int derivative_evals_ = 0;
   bool finalized_ = false;
   double constraint_violation_ = 0.0;
   int free_vars_ = 0;
@@ -200,13 +279,20 @@ struct MpcSolver::Impl {
   int forced_timeouts = 0;
   MpcSolverStats stats;
   Ipopt::SmartPtr<Ipopt::IpoptApplication> app;
+  Ipopt::SmartPtr<WorkJournal> journal;
   Ipopt::SmartPtr<SrbdTnlp> tnlp;
   bool initialised = false;
 
-  // Previous solution's footholds, per contact of the plan it solved (warm start of the slots).
-  std::array<int, P::kSlots> prev_slot_contact{};
-  std::array<Vec3, P::kSlots> prev_slot_value{};
-  std::uint32_t prev_plan_seq = 0;
+  // Previous solution's footholds and the contacts they belonged to (warm start of the slots). A contact is known by
+  // its foot and touchdown time: the plan's seq and indices change whenever a foot lands (the landed foothold is
+  // committed) or the footstep planner replans, the contact itself does not.
+  struct SlotMemory {
+    bool used = false;
+    int foot = 0;
+    double t_touchdown = 0.0;
+    Vec3 value = Vec3::Zero();
+  };
+  std::array<SlotMemory, P::kSlots> prev_slot{};
   std::array<Vec3, core::kMaxContacts> foothold{};
   FootTrajectory feet;
 
@@ -221,29 +307,32 @@ struct MpcSolver::Impl {
     for (int c = 0; c < 4; ++c) x0[static_cast<std::size_t>(P::kQ + c)] = q[c];
   }
 
-  // Free footholds start where the previous solution put the same contact of the same plan, else at the reference.
-  void WarmSlots(std::uint32_t plan_seq) {
+  // Free footholds start where the previous solution put the same contact (same foot and touchdown time), else at
+  // the plan's contact.
+  void WarmSlots(const core::ContactPlan& plan) {
     P::Params& pr = prob.params();
     for (int s = 0; s < P::kSlots; ++s) {
       P::SlotParams& sp = pr.slot[static_cast<std::size_t>(s)];
       if (!sp.used || sp.fixed) continue;
-      for (int t = 0; t < P::kSlots && plan_seq == prev_plan_seq; ++t) {
-        if (prev_slot_contact[static_cast<std::size_t>(t)] == sp.contact)
-          sp.value = prev_slot_value[static_cast<std::size_t>(t)];
+      const double t_td = plan.contact[static_cast<std::size_t>(sp.contact)].t_touchdown;
+      for (const SlotMemory& m : prev_slot) {
+        if (m.used && m.foot == sp.foot && std::abs(m.t_touchdown - t_td) <= kSameTouchdownS) sp.value = m.value;
       }
       for (int a = 0; a < 3; ++a) init.x[static_cast<std::size_t>(P::F(s) + a)] = sp.value[a];
     }
   }
 
-  void KeepSlots(std::uint32_t plan_seq) {
+  void KeepSlots(const core::ContactPlan& plan) {
     const P::Params& pr = prob.params();
-    prev_plan_seq = plan_seq;
     for (int s = 0; s < P::kSlots; ++s) {
       const P::SlotParams& sp = pr.slot[static_cast<std::size_t>(s)];
-      prev_slot_contact[static_cast<std::size_t>(s)] = sp.used ? sp.contact : -1;
-      prev_slot_value[static_cast<std::size_t>(s)] =
-          Vec3(sol.x[static_cast<std::size_t>(P::F(s))], sol.x[static_cast<std::size_t>(P::F(s) + 1)],
-               sol.x[static_cast<std::size_t>(P::F(s) + 2)]);
+      SlotMemory& m = prev_slot[static_cast<std::size_t>(s)];
+      m.used = sp.used;
+      if (!sp.used) continue;
+      m.foot = sp.foot;
+      m.t_touchdown = plan.contact[static_cast<std::size_t>(sp.contact)].t_touchdown;
+      m.value = Vec3(sol.x[static_cast<std::size_t>(P::F(s))], sol.x[static_cast<std::size_t>(P::F(s) + 1)],
+                     sol.x[static_cast<std::size_t>(P::F(s) + 2)]);
     }
   }
 
@@ -254,7 +343,9 @@ struct MpcSolver::Impl {
     out->t0 = s.t;
     out->dt = cfg.dt;
     out->status = status;
+    out->outcome = stats.last_outcome;
     out->iterations = stats.last_iterations;
+    out->work = stats.last_work;
     out->solve_ms = solve_ms;
     out->contact_plan_seq = in.plan.seq;
     out->t_solution = s.t;
@@ -299,8 +390,7 @@ struct MpcSolver::Impl {
     }
   }
 
-  void ApplyOptions() {
-    Ipopt::OptionsList& o = *app->Options();
+  void ApplyOptions(Ipopt::OptionsList& o) const {
     const MpcSolverOptions& s = cfg.solver;
     SetOption(o, "print_level", s.print_level);
     SetOption(o, "sb", std::string("yes"));
@@ -315,13 +405,19 @@ struct MpcSolver::Impl {
     SetOption(o, "hessian_approximation", std::string("exact"));
     SetOption(o, "fixed_variable_treatment", std::string("make_parameter"));
     SetOption(o, "mu_strategy", std::string("monotone"));
+    // The problem is scaled by construction (SI units, weights of FORMULATION.md): Ipopt's gradient-based scaling
+    // changed no iterate here, and it costs a gradient and a Jacobian evaluation per solve.
+    SetOption(o, "nlp_scaling_method", std::string("none"));
     SetOption(o, "tol", s.tol);
+    SetOption(o, "compl_inf_tol", s.compl_inf_tol);
     SetOption(o, "acceptable_tol", s.acceptable_tol);
+    SetOption(o, "acceptable_dual_inf_tol", s.acceptable_dual_inf_tol);
     SetOption(o, "acceptable_iter", s.acceptable_iter);
     SetOption(o, "constr_viol_tol", s.constr_viol_tol);
     SetOption(o, "acceptable_constr_viol_tol", s.acceptable_constr_viol_tol);
     SetOption(o, "print_timing_statistics", std::string(s.print_timing_statistics ? "yes" : "no"));
     SetOption(o, "fast_step_computation", std::string(s.fast_step_computation ? "yes" : "no"));
+    SetOption(o, "max_cpu_time", 1e6);  // the budgets are the intermediate callback's (SrbdTnlp::BeginRun)
     // Warm starts: keep the shifted iterate (and its multipliers) where it is instead of pushing it inside.
     SetOption(o, "warm_start_bound_push", s.bound_push_warm);
     SetOption(o, "warm_start_bound_frac", s.bound_push_warm);
@@ -334,14 +430,11 @@ struct MpcSolver::Impl {
   }
 
   // Per-run options (the rest is set once in Init; config extras there override the defaults above).
-  void ApplyRunOptions(bool warm) {
-    Ipopt::OptionsList& o = *app->Options();
+  void ApplyRunOptions(Ipopt::OptionsList& o, bool warm) const {
     const MpcSolverOptions& s = cfg.solver;
     o.SetStringValue("warm_start_init_point", warm ? "yes" : "no");
     o.SetNumericValue("mu_init", warm ? s.mu_init_warm : 0.1);
     o.SetIntegerValue("max_iter", warm ? s.max_iter_warm : s.max_iter_cold);
-    const double cpu = warm ? s.max_cpu_time_s : s.max_cpu_time_cold_s;
-    o.SetNumericValue("max_cpu_time", forced_timeouts > 0 ? 1e-9 : (cpu > 0.0 ? cpu : 1e6));
   }
 };
 
@@ -370,10 +463,12 @@ Status MpcSolver::Init(const MpcConfig& config) {
   m.have_prev = m.have_plan = false;
   m.stats = MpcSolverStats{};
   m.app = new Ipopt::IpoptApplication();
-  m.ApplyOptions();
+  m.ApplyOptions(*m.app->Options());
   // Options come from the config only: an empty stream instead of a stray ipopt.opt in the working directory.
   std::istringstream no_option_file;
   if (m.app->Initialize(no_option_file) != Ipopt::Solve_Succeeded) return Status::kSolverFailure;
+  m.journal = new WorkJournal();
+  m.app->Jnlst()->AddJournal(Ipopt::GetRawPtr(m.journal));
   m.tnlp = new SrbdTnlp(&m.prob, &m.init, &m.sol);
   m.initialised = true;
   return Status::kOk;
@@ -404,7 +499,7 @@ Status MpcSolver::Solve(const MpcInput& in, MpcPlan* out) {
                     shift_s >= 0.0 && shift_s <= so.max_warm_shift_s;
   if (warm) {
     ShiftIterate(m.prev, shift_s / m.cfg.dt, m.cfg.dt, &m.init);
-    m.WarmSlots(in.plan.seq);
+    m.WarmSlots(in.plan);
   } else {
     ColdIterate(params, m.cfg, &m.init);
     ++st.cold_starts;
@@ -414,18 +509,21 @@ Status MpcSolver::Solve(const MpcInput& in, MpcPlan* out) {
   Ipopt::ApplicationReturnStatus rs = Ipopt::Internal_Error;
   const Clock::time_point start = Clock::now();
   const double budget = warm ? so.time_budget_s : so.time_budget_cold_s;
+  const bool forced = m.forced_timeouts > 0;
+  if (forced) --m.forced_timeouts;
   try {
-    m.ApplyRunOptions(warm);
-    m.tnlp->BeginRun(budget > 0.0, start + std::chrono::duration_cast<Clock::duration>(
-                                               std::chrono::duration<double>(std::max(budget, 0.0))));
+    m.ApplyRunOptions(*m.app->Options(), warm);
+    m.tnlp->BeginRun(budget > 0.0,
+                     start + std::chrono::duration_cast<Clock::duration>(
+                                 std::chrono::duration<double>(std::max(budget, 0.0))),
+                     warm ? so.max_cpu_time_s : so.max_cpu_time_cold_s, forced);
+    m.journal->Reset();
     ++st.solver_calls;
     rs = m.app->OptimizeTNLP(Ipopt::SmartPtr<Ipopt::TNLP>(Ipopt::GetRawPtr(m.tnlp)));
   } catch (...) {
     rs = Ipopt::NonIpopt_Exception_Thrown;
   }
   const double wall_ms = MsSince(start);
-  const bool forced = m.forced_timeouts > 0;
-  if (forced) --m.forced_timeouts;
 
   st.last_warm = warm;
   st.last_ipopt_status = static_cast<int>(rs);
@@ -433,18 +531,27 @@ Status MpcSolver::Solve(const MpcInput& in, MpcPlan* out) {
   st.last_constraint_violation = m.tnlp->constraint_violation();
   st.last_free_variables = m.tnlp->free_vars();
   st.last_kkt_dimension = st.last_free_variables + P::kNumRows;
+  core::MpcSolveWork& work = st.last_work;
+  work.iterations = st.last_iterations;
+  work.factorizations = m.journal->factorizations();
+  work.backsolves = m.journal->backsolves();
+  work.function_evals = m.tnlp->function_evals();
+  work.derivative_evals = m.tnlp->derivative_evals();
+  work.free_variables = st.last_free_variables;
+  work.kkt_dimension = st.last_kkt_dimension;
   MpcSolveTiming& tm = st.last_timing;
   tm.total_ms = wall_ms;
   tm.eval_ms = m.tnlp->eval_ms();
   tm.regularized_iterations = m.tnlp->regularized();
-  try {
-    Ipopt::TimingStatistics& ts = m.app->IpoptDataObject()->TimingStats();
+  const Ipopt::SmartPtr<Ipopt::IpoptData> data = m.app->IpoptDataObject();
+  if (Ipopt::IsValid(data)) {
+    Ipopt::TimingStatistics& ts = data->TimingStats();
     tm.symbolic_ms = 1e3 * ts.LinearSystemSymbolicFactorization().TotalWallclockTime();
     tm.backsolve_ms = 1e3 * ts.LinearSystemBackSolve().TotalWallclockTime();
     tm.linear_total_ms = 1e3 * ts.StdAugSystemSolverMultiSolve().TotalWallclockTime();
     tm.factor_ms = std::max(0.0, tm.linear_total_ms - tm.symbolic_ms - tm.backsolve_ms -
                                      1e3 * ts.LinearSystemStructureConverter().TotalWallclockTime());
-  } catch (...) {
+  } else {
     tm.symbolic_ms = tm.factor_ms = tm.backsolve_ms = tm.linear_total_ms = 0.0;
   }
 
@@ -453,16 +560,20 @@ Status MpcSolver::Solve(const MpcInput& in, MpcPlan* out) {
   // plan, published as kIterationLimit; otherwise the run failed.
   const bool usable = st.last_constraint_violation <= so.acceptable_constr_viol_tol;
   Status status = Status::kSolverFailure;
+  MpcOutcome outcome = MpcOutcome::kFailed;
   switch (rs) {
     case Ipopt::Solve_Succeeded:
+      status = Status::kOk;
+      outcome = MpcOutcome::kOptimal;
+      break;
     case Ipopt::Solved_To_Acceptable_Level:
       status = Status::kOk;
+      outcome = MpcOutcome::kAcceptable;
       break;
     case Ipopt::Maximum_Iterations_Exceeded:
       status = usable ? Status::kIterationLimit : Status::kSolverFailure;
       break;
-    case Ipopt::Maximum_CpuTime_Exceeded:
-    case Ipopt::User_Requested_Stop:
+    case Ipopt::User_Requested_Stop:  // a budget ran out (intermediate callback)
       status = usable ? Status::kIterationLimit : Status::kTimeout;
       break;
     case Ipopt::Infeasible_Problem_Detected:
@@ -472,7 +583,8 @@ Status MpcSolver::Solve(const MpcInput& in, MpcPlan* out) {
       status = Status::kSolverFailure;
       break;
   }
-  if (forced) status = Status::kTimeout;  // fault injection: a timeout whatever Ipopt made of the 1e-9 s limit
+  if (status == Status::kIterationLimit) outcome = MpcOutcome::kCapped;
+  if (forced) status = Status::kTimeout;  // fault injection: a timeout whatever the stopped iterate is
   if (!m.tnlp->finalized() && (status == Status::kOk || status == Status::kIterationLimit)) {
     status = Status::kSolverFailure;
   }
@@ -481,14 +593,23 @@ Status MpcSolver::Solve(const MpcInput& in, MpcPlan* out) {
     status = Status::kTimeout;
     ++st.late;
   }
+  if (status != Status::kOk && status != Status::kIterationLimit) outcome = MpcOutcome::kFailed;
   st.last_status = status;
+  st.last_outcome = outcome;
+  switch (outcome) {
+    case MpcOutcome::kOptimal: ++st.optimal; break;
+    case MpcOutcome::kAcceptable: ++st.acceptable; break;
+    case MpcOutcome::kCapped: ++st.capped; break;
+    default: break;
+  }
 
   if (status == Status::kOk || status == Status::kIterationLimit) {
     ++st.successes;
     st.consecutive_failures = 0;
     m.BuildPlan(m.sol.x.data(), in, status, wall_ms, out);
-    m.KeepSlots(in.plan.seq);
-    std::swap(m.prev, m.sol);  // the accepted solution becomes the next warm start
+    m.KeepSlots(in.plan);
+    m.sol.stance = m.init.stance;  // the schedule it was solved on
+    std::swap(m.prev, m.sol);      // the accepted solution becomes the next warm start
     m.have_prev = true;
     m.t_prev = t0;
     m.prev_plan = *out;
@@ -503,7 +624,9 @@ Status MpcSolver::Solve(const MpcInput& in, MpcPlan* out) {
     out->consecutive_failures = st.consecutive_failures;
   }
   out->status = status;
+  out->outcome = outcome;
   out->iterations = st.last_iterations;
+  out->work = st.last_work;
   out->solve_ms = wall_ms;
   return status;
 }

@@ -34,11 +34,17 @@ struct MpcSolverStats {
   std::uint64_t late = 0;            ///< runs longer than late_after_s (included in failures)
   std::uint64_t cold_starts = 0;     ///< runs started cold
   std::uint64_t invalid_inputs = 0;  ///< inputs rejected before Ipopt
+  // Outcomes of the Ipopt runs (optimal + acceptable + capped + failures == solver_calls).
+  std::uint64_t optimal = 0;           ///< Solve_Succeeded
+  std::uint64_t acceptable = 0;        ///< Solved_To_Acceptable_Level
+  std::uint64_t capped = 0;            ///< stopped by the iteration cap or a budget, usable iterate published
   std::uint32_t consecutive_failures = 0;
   // Last Ipopt run.
   core::Status last_status = core::Status::kNotInitialised;
+  core::MpcOutcome last_outcome = core::MpcOutcome::kNone;
   int last_ipopt_status = 0;  ///< Ipopt::ApplicationReturnStatus
   int last_iterations = 0;
+  core::MpcSolveWork last_work;  ///< deterministic work counters of the last run
   bool last_warm = false;
   double last_constraint_violation = 0.0;  ///< unscaled max-norm of the dynamics defects at the returned point
   int last_free_variables = 0;             ///< variables left after Ipopt removes the fixed ones
@@ -70,9 +76,8 @@ class MpcSolver {
   /// Forgets the warm start and the previous plan (next solve is cold). @rt worker
   void Reset() noexcept;
 
-  /// Fault injection (tests): the next `count` Ipopt runs get an impossible CPU-time limit (1e-9 s), so they end
-  /// with Maximum_CpuTime_Exceeded after their first iteration, and count as timeouts whatever that iterate is: the
-  /// real failure path. @rt worker
+  /// Fault injection (tests): the next `count` Ipopt runs are stopped after their first iteration, as a budget
+  /// would stop them, and count as timeouts whatever that iterate is: the real failure path. @rt worker
   void ForceTimeouts(int count) noexcept;
 
   /// Counters and the last run's details (read from the solving thread). @rt worker

@@ -65,6 +65,8 @@ void ShiftIterate(const Iterate& prev, double shift_nodes, double dt, Iterate* o
     const int j = std::min(static_cast<int>(std::floor(tau)), kN - 1);
     const int j1 = std::min(j + 1, kN - 1);
     const double f = j1 > j ? tau - j : 0.0;
+    out->stance[static_cast<std::size_t>(k)] =
+        prev.stance[static_cast<std::size_t>(std::min(static_cast<int>(std::floor(tau + 0.5)), kN - 1))];
     for (int c = 0; c < P::kNu; ++c) {
       const auto d = static_cast<std::size_t>(P::U(k) + c);
       const auto a = static_cast<std::size_t>(P::U(j) + c);
@@ -86,6 +88,7 @@ void ColdIterate(const P::Params& params, const MpcConfig& config, Iterate* it) 
   std::fill(it->z_l.begin(), it->z_l.end(), 0.0);
   std::fill(it->z_u.begin(), it->z_u.end(), 0.0);
   std::fill(it->lam.begin(), it->lam.end(), 0.0);
+  for (auto& st : it->stance) st.fill(false);
   const auto& x0 = params.x0;
   const core::Vec3 r0(x0[P::kR], x0[P::kR + 1], x0[P::kR + 2]);
   const P::NodeParams& n0 = params.node[0];
@@ -123,6 +126,7 @@ void AdaptIterate(const MpcConfig& config, double mu, P::Params* params, Iterate
 
   for (int k = 0; k < kN; ++k) {
     const P::IntervalParams& ip = params->interval[static_cast<std::size_t>(k)];
+    std::array<bool, kFeet>& was = it->stance[static_cast<std::size_t>(k)];
     double* uk = it->x.data() + P::U(k);
     double* zl = it->z_l.data() + P::U(k);
     double* zu = it->z_u.data() + P::U(k);
@@ -131,15 +135,16 @@ void AdaptIterate(const MpcConfig& config, double mu, P::Params* params, Iterate
     // Every ray has a unit normal component: the sum of the weights is the interval's normal force.
     double normal_before = 0.0;
     for (int l = 0; l < P::kNu; ++l) normal_before += uk[l];
+    bool changed = false;
     for (int i = 0; i < kFeet; ++i) {
+      const auto ui = static_cast<std::size_t>(i);
       const int l0 = P::kLamPerFoot * i;
-      if (!ip.stance[static_cast<std::size_t>(i)]) {
+      changed = changed || ip.stance[ui] != was[ui];
+      if (!ip.stance[ui]) {
         for (int l = 0; l < P::kLamPerFoot; ++l) uk[l0 + l] = zl[l0 + l] = zu[l0 + l] = 0.0;
         continue;
       }
-      double sum = 0.0;
-      for (int l = 0; l < P::kLamPerFoot; ++l) sum += uk[l0 + l];
-      const bool seed = sum < 0.05 * share * P::kLamPerFoot;
+      const bool seed = !was[ui];
       for (int l = 0; l < P::kLamPerFoot; ++l) {
         if (seed) uk[l0 + l] = share;
         uk[l0 + l] = std::max(uk[l0 + l], 1e-6 * share);
@@ -147,11 +152,12 @@ void AdaptIterate(const MpcConfig& config, double mu, P::Params* params, Iterate
         zu[l0 + l] = 0.0;
       }
     }
+    was = ip.stance;
     // A contact that left or entered the schedule at this interval: the stance feet take over the interval's
     // normal force (keeps the vertical rows consistent instead of dropping or adding a foot's share).
     double normal_after = 0.0;
     for (int l = 0; l < P::kNu; ++l) normal_after += uk[l];
-    if (normal_before > 0.0 && normal_after > 0.0) {
+    if (changed && normal_before > 0.0 && normal_after > 0.0) {
       const double scale = std::clamp(normal_before / normal_after, 0.25, 4.0);
       for (int l = 0; l < P::kNu; ++l) {
         uk[l] *= scale;

@@ -3,6 +3,7 @@
 // the cold-start guess; both adapted to the current schedule (fixed variables, seeded forces of new contacts).
 #pragma once
 
+#include <array>
 #include <vector>
 
 #include "control/mpc/mpc_config.hpp"
@@ -13,6 +14,9 @@ namespace strider::mpc {
 /// Primal-dual iterate of the NLP: x, bound multipliers z_l / z_u (kNumVars) and row multipliers lam (kNumRows).
 struct Iterate {
   std::vector<double> x, z_l, z_u, lam;
+  /// Per interval and foot: the foot was in stance in the schedule the iterate's forces belong to (all false for a
+  /// cold guess). AdaptIterate seeds a force only where a foot enters stance, not where a solution unloaded it.
+  std::array<std::array<bool, core::kNumFeet>, SrbdProblem::kN> stance{};
   /// Sizes the arrays (allocates). @rt init-only
   void Resize();
 };
@@ -20,8 +24,9 @@ struct Iterate {
 /// Shifts `prev` (nodes at t_prev + k dt, dt [s]) by `shift_nodes` = (t0 - t_prev) / dt >= 0: node k of `out`
 /// interpolates the
 /// previous nodes at k + shift (quaternions normalised-lerped), beyond the last node it extrapolates (CoM moves on
-/// with its last velocity, everything else holds); inputs, bound and row multipliers of interval k come from the
-/// previous interval containing the new interval's mid-time (the last one past the end). @rt worker
+/// with its last velocity, everything else holds); inputs, bound and row multipliers of interval k are the
+/// time-weighted means of the previous intervals it overlaps (the last one past the end), its stance flags those of
+/// the previous interval containing its mid-time. @rt worker
 void ShiftIterate(const Iterate& prev, double shift_nodes, double dt, Iterate* out) noexcept;
 
 /// Cold guess: the CoM blends from the measured state to the references (mid-feet x-y, r_z,ref) over four nodes,
@@ -30,9 +35,10 @@ void ShiftIterate(const Iterate& prev, double shift_nodes, double dt, Iterate* o
 void ColdIterate(const SrbdProblem::Params& params, const MpcConfig& config, Iterate* it) noexcept;
 
 /// Makes `it` consistent with `params`: the measured quaternion's sign follows the iterate's node 0 (same rotation);
-/// node 0 = x0; swing rays zero; a stance foot whose rays carry (almost) nothing gets a weight share and bound
-/// multipliers mu / lambda (a contact entering stance, e.g. at the appended last node); fixed and unused footholds
-/// take their values; every quaternion reference takes the sign of its node. @rt worker
+/// node 0 = x0; swing rays zero; a foot entering stance (it->stance false, e.g. at the appended last node) gets a
+/// weight share and bound multipliers mu / lambda, and where the set of stance feet changed the stance feet take
+/// over the interval's normal force; fixed and unused footholds take their values; every quaternion reference takes
+/// the sign of its node; it->stance becomes params' schedule. @rt worker
 void AdaptIterate(const MpcConfig& config, double mu, SrbdProblem::Params* params, Iterate* it) noexcept;
 
 }  // namespace strider::mpc

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 // MpcSolver on Ipopt: Ipopt's own derivative checker, the standing and walking solutions, warm starts, bad input that
-// never reaches Ipopt, and the failure policy (previous plan kept shifted, cold start after K failures).
+// never reaches Ipopt, the work counters, the outcome classes, the budgets and the failure policy (previous plan kept
+// shifted, cold start after K failures).
 #include "control/mpc/mpc_solver.hpp"
 
 #include <gtest/gtest.h>
@@ -10,6 +11,7 @@
 #include <limits>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include "control/mpc/plan_interpolation.hpp"
 #include "tests/control/mpc/mpc_test_support.hpp"
@@ -31,6 +33,39 @@ MpcInput Input(const core::ContactPlan& plan, const SrbdState& s) {
   in.plan = plan;
   in.state = s;
   return in;
+}
+
+// The state the plan predicts at time t (a perfect plant).
+SrbdState Predicted(const core::MpcPlan& plan, double t) {
+  PlanSample at;
+  EXPECT_EQ(InterpolatePlan(plan, t, ForceInterpolation::kZeroOrderHold, &at), Status::kOk);
+  SrbdState s;
+  s.t = t;
+  s.r = at.r;
+  s.rd = at.rd;
+  s.quat_WB = at.quat_WB;
+  s.w_W = at.w_W;
+  s.p_foot = at.p_foot;
+  s.pd_foot = at.pd_foot;
+  return s;
+}
+
+// A cold solve, then `n` receding-horizon solves every 75 ms on the plan's prediction, pushed (+0.3 m/s forward) at
+// the fourth. The solver's work of every solve, in order.
+std::vector<core::MpcSolveWork> PushedSequence(MpcSolver* solver, int n) {
+  const core::ContactPlan plan = test::MakeWalkPlan(4);
+  SrbdState s = test::StandingState(plan, solver->config());
+  core::MpcPlan out;
+  std::vector<core::MpcSolveWork> work;
+  for (int i = 0; i <= n; ++i) {
+    if (i > 0) s = Predicted(out, 0.075 * i);
+    if (i == 4) s.rd.x() += 0.3;
+    EXPECT_EQ(solver->Solve(Input(plan, s), &out), Status::kOk) << "solve " << i;
+    EXPECT_EQ(out.iterations, out.work.iterations);
+    EXPECT_EQ(out.work.factorizations, solver->stats().last_work.factorizations);
+    work.push_back(out.work);
+  }
+  return work;
 }
 
 TEST(MpcSolverTest, StandingSolutionCarriesTheWeightAndHoldsTheHeight) {
@@ -175,15 +210,7 @@ TEST(MpcSolverTest, WarmStartShiftsThePreviousSolutionAndNeedsFewIterations) {
   // Follow the plan for a few receding-horizon steps (state = the plan's prediction).
   int max_warm = 0;
   for (int n = 1; n <= 12; ++n) {
-    PlanSample at;
-    ASSERT_EQ(InterpolatePlan(out, n * 0.05, ForceInterpolation::kZeroOrderHold, &at), Status::kOk);
-    s.t = n * 0.05;
-    s.r = at.r;
-    s.rd = at.rd;
-    s.quat_WB = at.quat_WB;
-    s.w_W = at.w_W;
-    s.p_foot = at.p_foot;
-    s.pd_foot = at.pd_foot;
+    s = Predicted(out, n * 0.05);
     ASSERT_EQ(solver.Solve(Input(plan, s), &out), Status::kOk) << "solve " << n;
     EXPECT_TRUE(solver.stats().last_warm);
     max_warm = std::max(max_warm, solver.stats().last_iterations);
@@ -191,6 +218,111 @@ TEST(MpcSolverTest, WarmStartShiftsThePreviousSolutionAndNeedsFewIterations) {
   EXPECT_LT(max_warm, cold_iterations);
   EXPECT_LE(max_warm, 4);
   EXPECT_EQ(solver.stats().cold_starts, 1u);
+}
+
+TEST(MpcSolverTest, WorkCountersAreDeterministicAndBoundedByTheIterations) {
+  MpcSolver a, b;
+  ASSERT_EQ(a.Init(test::DeterministicConfig()), Status::kOk);
+  ASSERT_EQ(b.Init(test::DeterministicConfig()), Status::kOk);
+  const std::vector<core::MpcSolveWork> wa = PushedSequence(&a, 8);
+  const std::vector<core::MpcSolveWork> wb = PushedSequence(&b, 8);
+  ASSERT_EQ(wa.size(), wb.size());
+  int most = 0;
+  for (std::size_t i = 0; i < wa.size(); ++i) {
+    const core::MpcSolveWork& w = wa[i];
+    // Another solver instance, the same inputs: the same counts (nothing depends on time or the machine).
+    EXPECT_EQ(w.iterations, wb[i].iterations);
+    EXPECT_EQ(w.factorizations, wb[i].factorizations);
+    EXPECT_EQ(w.backsolves, wb[i].backsolves);
+    EXPECT_EQ(w.function_evals, wb[i].function_evals);
+    EXPECT_EQ(w.derivative_evals, wb[i].derivative_evals);
+    EXPECT_EQ(w.free_variables, wb[i].free_variables);
+    // Every iteration factorises the KKT matrix and solves with it at least once, and evaluates the objective and
+    // the constraints at its trial point, the gradient, the Jacobian and the Hessian at its iterate.
+    EXPECT_GE(w.factorizations, std::max(1, w.iterations)) << "solve " << i;
+    EXPECT_GE(w.backsolves, w.iterations) << "solve " << i;
+    EXPECT_GE(w.function_evals, 2 * (w.iterations + 1)) << "solve " << i;
+    EXPECT_GE(w.derivative_evals, 3 * w.iterations) << "solve " << i;
+    EXPECT_EQ(w.kkt_dimension, w.free_variables + 13 * 20);
+    most = std::max(most, w.iterations);
+  }
+  EXPECT_GE(most, 3);  // the push makes the bounds above non-trivial
+}
+
+TEST(MpcSolverTest, OutcomesAreClassifiedCountedAndPublished) {
+  MpcConfig cfg = test::DeterministicConfig();
+  MpcSolver solver;
+  ASSERT_EQ(solver.Init(cfg), Status::kOk);
+  const core::ContactPlan plan = test::MakeWalkPlan(4);
+  core::MpcPlan out;
+  ASSERT_EQ(solver.Solve(Input(plan, test::StandingState(plan, cfg)), &out), Status::kOk);
+  EXPECT_TRUE(out.outcome == core::MpcOutcome::kOptimal || out.outcome == core::MpcOutcome::kAcceptable);
+  EXPECT_EQ(out.outcome, solver.stats().last_outcome);
+  solver.ForceTimeouts(1);
+  EXPECT_EQ(solver.Solve(Input(plan, Predicted(out, 0.075)), &out), Status::kTimeout);
+  EXPECT_EQ(out.outcome, core::MpcOutcome::kFailed);  // the previous plan, re-published
+  const MpcSolverStats& st = solver.stats();
+  EXPECT_EQ(st.optimal + st.acceptable + st.capped + st.failures, st.solver_calls);
+  EXPECT_EQ(st.capped, 0u);
+
+  // One iteration from the cold guess: stopped by the cap. Its defects are within a loose acceptable_constr_viol_tol
+  // (published, capped) but not within a tight one (failed; there is no previous plan to re-publish).
+  cfg.solver.max_iter_cold = 1;
+  cfg.solver.acceptable_constr_viol_tol = 10.0;
+  MpcSolver capped;
+  ASSERT_EQ(capped.Init(cfg), Status::kOk);
+  core::MpcPlan first;
+  EXPECT_EQ(capped.Solve(Input(plan, test::StandingState(plan, cfg)), &first), Status::kIterationLimit);
+  EXPECT_EQ(first.outcome, core::MpcOutcome::kCapped);
+  EXPECT_EQ(first.seq, 1u);
+  EXPECT_EQ(capped.stats().capped, 1u);
+  cfg.solver.acceptable_constr_viol_tol = 1e-9;
+  MpcSolver failed;
+  ASSERT_EQ(failed.Init(cfg), Status::kOk);
+  core::MpcPlan none;
+  EXPECT_EQ(failed.Solve(Input(plan, test::StandingState(plan, cfg)), &none), Status::kSolverFailure);
+  EXPECT_EQ(none.outcome, core::MpcOutcome::kFailed);
+  EXPECT_EQ(none.seq, 0u);
+  EXPECT_EQ(failed.stats().last_outcome, core::MpcOutcome::kFailed);
+}
+
+TEST(MpcSolverTest, WallAndCpuBudgetsStopTheRunAtItsFirstCheck) {
+  const core::ContactPlan plan = test::MakeWalkPlan(4);
+  for (int budget = 0; budget < 2; ++budget) {
+    MpcConfig cfg = test::DeterministicConfig();
+    (budget == 0 ? cfg.solver.time_budget_cold_s : cfg.solver.max_cpu_time_cold_s) = 1e-9;
+    MpcSolver solver;
+    ASSERT_EQ(solver.Init(cfg), Status::kOk);
+    core::MpcPlan out;
+    // The cold guess does not meet the dynamics: the stopped run fails (no plan yet to re-publish).
+    EXPECT_EQ(solver.Solve(Input(plan, test::StandingState(plan, cfg)), &out), Status::kTimeout) << budget;
+    EXPECT_EQ(solver.stats().last_iterations, 0) << budget;
+    EXPECT_EQ(solver.stats().last_outcome, core::MpcOutcome::kFailed) << budget;
+  }
+}
+
+TEST(MpcSolverTest, AReplannedContactPlanKeepsTheFootholdWarmStart) {
+  // The same contacts under a new plan seq (a landed foot committed, the planner replanned) must solve exactly as
+  // under the old one: the footholds of the previous solution are found by foot and touchdown time.
+  const core::ContactPlan plan = test::MakeWalkPlan(4);
+  core::ContactPlan replanned = plan;
+  replanned.seq = plan.seq + 1;
+  core::MpcPlan out_a, out_b;
+  MpcSolver a, b;
+  ASSERT_EQ(a.Init(test::DeterministicConfig()), Status::kOk);
+  ASSERT_EQ(b.Init(test::DeterministicConfig()), Status::kOk);
+  SrbdState s = test::StandingState(plan, a.config(), 0.3);
+  s.rd = core::Vec3(0.3, 0.1, 0.0);  // pushed: the solution moves the free footholds off the plan
+  ASSERT_EQ(a.Solve(Input(plan, s), &out_a), Status::kOk);
+  ASSERT_EQ(b.Solve(Input(plan, s), &out_b), Status::kOk);
+  const SrbdState next = Predicted(out_a, 0.375);
+  ASSERT_EQ(a.Solve(Input(plan, next), &out_a), Status::kOk);
+  ASSERT_EQ(b.Solve(Input(replanned, next), &out_b), Status::kOk);
+  EXPECT_EQ(out_a.work.iterations, out_b.work.iterations);
+  for (int k = 0; k < core::kMpcNodes; ++k) {
+    EXPECT_EQ(out_a.node[static_cast<std::size_t>(k)].r, out_b.node[static_cast<std::size_t>(k)].r) << k;
+    EXPECT_EQ(out_a.node[static_cast<std::size_t>(k)].p_foot[0], out_b.node[static_cast<std::size_t>(k)].p_foot[0]);
+  }
 }
 
 TEST(MpcSolverTest, FailedSolveKeepsThePreviousPlanShiftedAndKFailuresColdStart) {
@@ -210,6 +342,7 @@ TEST(MpcSolverTest, FailedSolveKeepsThePreviousPlanShiftedAndKFailuresColdStart)
     EXPECT_EQ(solver.Solve(Input(plan, s), &out), Status::kTimeout);
     EXPECT_EQ(solver.stats().consecutive_failures, static_cast<std::uint32_t>(n));
     EXPECT_EQ(out.status, Status::kTimeout);
+    EXPECT_EQ(out.outcome, core::MpcOutcome::kFailed);
     EXPECT_EQ(out.consecutive_failures, static_cast<std::uint32_t>(n));
     EXPECT_DOUBLE_EQ(out.t0, s.t);
     EXPECT_DOUBLE_EQ(out.t_solution, 0.0);

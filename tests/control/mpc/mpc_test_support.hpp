@@ -64,4 +64,19 @@ inline MpcConfig DeterministicConfig() {
   return cfg;
 }
 
+/// The solver options this project used before its timing change set (side-by-side benchmarks in one run): a 30
+/// iteration cap, tol 1e-3 with Ipopt's compl_inf_tol (never met: no solve ended optimal), acceptable at a scaled
+/// error of 1e-2 with no dual-infeasibility limit, mu_init 1e-3 for warm starts, Ipopt's gradient-based scaling. The
+/// warm-start and Ipopt-timer changes of that set are not options: both sides have them.
+inline void UsePreviousSolverOptions(MpcConfig* cfg) {
+  MpcSolverOptions& s = cfg->solver;
+  s.max_iter_warm = 30;
+  s.tol = 1e-3;
+  s.compl_inf_tol = 1e-4;
+  s.acceptable_tol = 1e-2;
+  s.acceptable_dual_inf_tol = 1e10;
+  s.mu_init_warm = 1e-3;
+  s.string_options.emplace_back("nlp_scaling_method", "gradient-based");
+}
+
 }  // namespace strider::mpc::test

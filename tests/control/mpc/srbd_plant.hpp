@@ -128,6 +128,10 @@ class SrbdPlant {
   std::vector<Touchdown> touchdowns_;
 };
 
+/// The SRBD plant has no legs: a foot lands wherever the MPC puts it at touchdown, however late it was moved, so the
+/// swing-reach limit of the foothold box (a whole-body constraint) does not apply to it; the box itself does.
+inline void UsePlantReach(MpcConfig* cfg) { cfg->foothold_reach_mps = 9.0; }  // full box from 15 ms before touchdown
+
 /// A push on the CoM triggered when the CoM first passes x_trigger (paper Fig. 3).
 struct Push {
   double x_trigger = 0.0;                     ///< [m]
@@ -135,6 +139,14 @@ struct Push {
   double duration = 0.1;                      ///< [s]
   double t_applied = -1.0;                    ///< filled in: when it started
 };
+
+/// Pushes forward and backward along the 10-step walk of MakeWalkPlan: the paper's forward pushes (97.5 N for 0.1 s
+/// at CoM x 0.25 m and 0.85 m) and a backward one (60 N) after each, at 0.55 m and 1.15 m. (Lateral pushes of 25 N
+/// already topple the SRBD plant a few steps later: its line contacts leave the roll about them to the orientation
+/// term, FORMULATION.md §5.)
+inline std::vector<Push> PushSet() {
+  return {Push{0.25}, Push{0.55, core::Vec3(-60.0, 0, 0)}, Push{0.85}, Push{1.15, core::Vec3(-60.0, 0, 0)}};
+}
 
 struct ClosedLoopOptions {
   double duration = 10.0;       ///< [s]
@@ -159,6 +171,8 @@ struct ClosedLoopResult {
   std::vector<double> cpu_ms;  ///< CPU time of the solving thread (the machine is shared: wall time includes waits)
   std::vector<int> iterations;
   std::vector<core::Status> status;
+  std::vector<core::MpcOutcome> outcome;
+  std::vector<core::MpcSolveWork> work;
   std::vector<bool> warm;
   std::vector<MpcSolveTiming> timing;
   std::vector<int> kkt_dimension;
@@ -203,6 +217,8 @@ inline ClosedLoopResult RunClosedLoop(MpcSolver& solver, const core::ContactPlan
       res.solve_ms.push_back(ss.last_timing.total_ms);
       res.iterations.push_back(ss.last_iterations);
       res.status.push_back(st);
+      res.outcome.push_back(ss.last_outcome);
+      res.work.push_back(ss.last_work);
       res.warm.push_back(ss.last_warm);
       res.timing.push_back(ss.last_timing);
       res.kkt_dimension.push_back(ss.last_kkt_dimension);

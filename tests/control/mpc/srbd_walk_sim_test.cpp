@@ -26,9 +26,7 @@ const core::ContactPlan& Plan() {
 
 test::ClosedLoopResult RunWalk(const test::ClosedLoopOptions& opt, MpcSolver* solver_out = nullptr) {
   MpcConfig cfg = test::DeterministicConfig();
-  // The SRBD plant has no legs: a foot lands wherever the MPC puts it at touchdown, however late it was moved, so
-  // the swing-reach limit of the foothold box (a whole-body constraint) does not apply; the box itself does.
-  cfg.foothold_reach_mps = 9.0;  // full box from 15 ms before touchdown
+  test::UsePlantReach(&cfg);
   MpcSolver local;
   MpcSolver& solver = solver_out != nullptr ? *solver_out : local;
   EXPECT_EQ(solver.Init(cfg), Status::kOk);

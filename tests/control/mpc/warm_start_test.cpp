@@ -56,6 +56,16 @@ TEST(WarmStartTest, WholeNodeShiftMovesEverythingByThatMany) {
   EXPECT_EQ(out.x[static_cast<std::size_t>(P::U(P::kN - 1))], prev.x[static_cast<std::size_t>(P::U(P::kN - 1))]);
 }
 
+TEST(WarmStartTest, ShiftCarriesTheStanceFlagsOfTheIntervalHoldingTheMidTime) {
+  Iterate prev = RandomIterate(4);
+  for (int k = 0; k < P::kN; ++k) prev.stance[static_cast<std::size_t>(k)] = {k % 3 == 0, k % 2 == 0};
+  Iterate out = prev;
+  ShiftIterate(prev, 1.6, 0.075, &out);  // new interval k's mid-time lies in old interval k + 2 (k + 1.6 + 0.5)
+  for (int k = 0; k + 2 < P::kN; ++k)
+    EXPECT_EQ(out.stance[static_cast<std::size_t>(k)], prev.stance[static_cast<std::size_t>(k + 2)]) << k;
+  EXPECT_EQ(out.stance[P::kN - 1], prev.stance[P::kN - 1]);  // past the end: the last interval's
+}
+
 TEST(WarmStartTest, FractionalShiftInterpolatesNodesAndKeepsQuaternionsUnit) {
   const Iterate prev = RandomIterate(3);
   Iterate out = prev;
@@ -97,6 +107,42 @@ TEST(WarmStartTest, AdaptSeedsNewContactsAndFixesNodeZero) {
   for (int l = 0; l < P::kLamPerFoot; ++l) EXPECT_EQ(it.x[static_cast<std::size_t>(P::U(5) + l)], 0.0);
   // Fixed footholds take their measured values.
   EXPECT_EQ(it.x[static_cast<std::size_t>(P::F(0))], params.slot[0].value.x());
+  // The iterate now belongs to this schedule.
+  for (int k = 0; k < P::kN; ++k) EXPECT_EQ(it.stance[static_cast<std::size_t>(k)], params.interval[static_cast<std::size_t>(k)].stance);
+}
+
+TEST(WarmStartTest, AdaptKeepsAFootTheSolutionUnloadedAndSeedsOnlyAFootEnteringStance) {
+  const MpcConfig cfg = test::DeterministicConfig();
+  const core::ContactPlan plan = test::MakeWalkPlan(6);
+  P::Params params;
+  const SrbdState s = test::StandingState(plan, cfg, 0.3);
+  ASSERT_EQ(BuildSchedule(plan, s, cfg, &params), core::Status::kOk);
+  Iterate it;
+  it.Resize();
+  ColdIterate(params, cfg, &it);
+  AdaptIterate(cfg, 1e-3, &params, &it);  // `it` is now a solution-like iterate of this schedule
+  ASSERT_TRUE(params.interval[11].stance[0] && params.interval[11].stance[1]);
+  const double share = cfg.mass * cfg.gravity / (2 * P::kLamPerFoot);
+  // The solution unloaded the left foot at interval 11 (e.g. it just landed) and put its weight on the right one.
+  for (int l = 0; l < P::kLamPerFoot; ++l) {
+    it.x[static_cast<std::size_t>(P::U(11) + l)] = 1e-3;
+    it.x[static_cast<std::size_t>(P::U(11) + P::kLamPerFoot + l)] = 2 * share;
+  }
+  // The right foot enters stance at interval 5 (it swung in the iterate's schedule).
+  ASSERT_TRUE(params.interval[5].stance[1]);
+  it.stance[5][1] = false;
+  for (int l = 0; l < P::kLamPerFoot; ++l) it.x[static_cast<std::size_t>(P::U(5) + P::kLamPerFoot + l)] = 0.0;
+  AdaptIterate(cfg, 1e-3, &params, &it);
+  for (int l = 0; l < P::kLamPerFoot; ++l) {
+    EXPECT_DOUBLE_EQ(it.x[static_cast<std::size_t>(P::U(11) + l)], 1e-3);  // kept, not re-seeded
+    EXPECT_DOUBLE_EQ(it.x[static_cast<std::size_t>(P::U(11) + P::kLamPerFoot + l)], 2 * share);
+  }
+  // Interval 5 is single stance on the right foot: a full share, then scaled to the interval's normal force.
+  double normal = 0.0;
+  for (int l = 0; l < P::kNu; ++l) normal += it.x[static_cast<std::size_t>(P::U(5) + l)];
+  EXPECT_GT(it.x[static_cast<std::size_t>(P::U(5) + P::kLamPerFoot)], 0.0);
+  EXPECT_NEAR(normal, cfg.mass * cfg.gravity, 1e-9 * cfg.mass * cfg.gravity);
+  EXPECT_TRUE(it.stance[5][1]);
 }
 
 }  // namespace
