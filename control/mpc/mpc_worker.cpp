@@ -43,6 +43,9 @@ Status MpcWorker::SolveAndPublish(const MpcInput& input, core::MpcPlan* copy) {
     plans_.Publish();
     ++published_;
     if (st != Status::kOk && st != Status::kIterationLimit) ++failures_;
+    if (slot.outcome == core::MpcOutcome::kOptimal) ++optimal_;
+    if (slot.outcome == core::MpcOutcome::kAcceptable) ++acceptable_;
+    if (slot.outcome == core::MpcOutcome::kCapped) ++capped_;
   } else if (st != Status::kOk) {
     ++invalid_;
   }
@@ -85,6 +88,9 @@ MpcWorkerStats MpcWorker::stats() const noexcept {
   s.invalid_inputs = invalid_.load();
   s.cold_starts = cold_.load();
   s.exceptions = exceptions_.load();
+  s.optimal = optimal_.load();
+  s.acceptable = acceptable_.load();
+  s.capped = capped_.load();
   return s;
 }
 

@@ -31,6 +31,9 @@ struct MpcWorkerStats {
   std::uint64_t solves = 0;          ///< Solve() calls
   std::uint64_t published = 0;       ///< plans published (fresh or fallback)
   std::uint64_t failures = 0;        ///< failed or late solves (fallback plan published)
+  std::uint64_t optimal = 0;         ///< published plans whose solve ended optimal (core::MpcOutcome)
+  std::uint64_t acceptable = 0;      ///< ... acceptable
+  std::uint64_t capped = 0;          ///< ... capped (iteration cap or budget, usable iterate)
   std::uint64_t invalid_inputs = 0;  ///< snapshots rejected before Ipopt
   std::uint64_t cold_starts = 0;
   std::uint64_t exceptions = 0;  ///< exceptions caught at the thread boundary (none expected)
@@ -82,6 +85,7 @@ class MpcWorker {
   std::atomic<bool> running_{false};
   bool initialised_ = false;
   std::atomic<std::uint64_t> solves_{0}, published_{0}, failures_{0}, invalid_{0}, cold_{0}, exceptions_{0};
+  std::atomic<std::uint64_t> optimal_{0}, acceptable_{0}, capped_{0};
 };
 
 }  // namespace strider::mpc

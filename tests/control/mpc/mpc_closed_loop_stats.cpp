@@ -2,7 +2,7 @@
 // Tool: runs the SRBD closed loop (10-step walk, optionally pushed) with the real-time solver options and prints the
 // solve-time and iteration distributions (p50, p99, max), the outcomes, where the time goes, and a least-squares fit
 // of the solve time on the deterministic work counters (the lockstep latency model's calibration data).
-//   mpc_closed_loop_stats [--push] [--push-all] [--deterministic] [--period S] [--latency S] [--timing]
+//   mpc_closed_loop_stats [--push] [--push-all] [--mix] [--deterministic] [--period S] [--latency S] [--timing]
 //                         [--linear-forces] [--order N] [--max-iter N] [--tol X] [--repeat N] [--duration S]
 //                         [--mallopt] [--csv FILE] [--ab ROUNDS] [--int|--num|--str IPOPT_OPTION VALUE]
 // --ab: the run's inputs are also replayed by a solver with the previous options (test::UsePreviousSolverOptions) and
@@ -114,7 +114,7 @@ void CompareReplay(const std::vector<MpcInput>& in, const MpcConfig& cfg_a, cons
 }  // namespace
 
 int main(int argc, char** argv) {
-  bool push = false, push_all = false, deterministic = false, timing = false;
+  bool push = false, push_all = false, mix = false, deterministic = false, timing = false;
   int ab_rounds = 0;
   std::string csv;
   test::ClosedLoopOptions opt;
@@ -129,6 +129,8 @@ int main(int argc, char** argv) {
       push = true;
     else if (s == "--push-all")
       push_all = true;
+    else if (s == "--mix")
+      mix = true;
     else if (s == "--ab")
       ab_rounds = static_cast<int>(next());
     else if (s == "--csv" && a + 1 < argc)
@@ -207,6 +209,10 @@ int main(int argc, char** argv) {
   int kkt_min = 1 << 30, kkt_max = 0;
   bool fell = false;
   for (int rep = 0; rep < repeat; ++rep) {
+    if (mix) {  // repetitions cycle through the unpushed walk, the paper's pushes and PushSet
+      const std::vector<test::Push> sets[3] = {{}, {test::Push{0.25}, test::Push{0.85}}, test::PushSet()};
+      opt.pushes = sets[rep % 3];
+    }
     MpcSolver solver;
     if (solver.Init(cfg) != core::Status::kOk) return 1;
     const test::ClosedLoopResult r =

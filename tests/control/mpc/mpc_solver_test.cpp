@@ -267,23 +267,20 @@ TEST(MpcSolverTest, OutcomesAreClassifiedCountedAndPublished) {
 
   // One iteration from the cold guess: stopped by the cap. Its defects are within a loose acceptable_constr_viol_tol
   // (published, capped) but not within a tight one (failed; there is no previous plan to re-publish).
-  cfg.solver.max_iter_cold = 1;
-  cfg.solver.acceptable_constr_viol_tol = 10.0;
-  MpcSolver capped;
-  ASSERT_EQ(capped.Init(cfg), Status::kOk);
-  core::MpcPlan first;
-  EXPECT_EQ(capped.Solve(Input(plan, test::StandingState(plan, cfg)), &first), Status::kIterationLimit);
-  EXPECT_EQ(first.outcome, core::MpcOutcome::kCapped);
-  EXPECT_EQ(first.seq, 1u);
-  EXPECT_EQ(capped.stats().capped, 1u);
-  cfg.solver.acceptable_constr_viol_tol = 1e-9;
-  MpcSolver failed;
-  ASSERT_EQ(failed.Init(cfg), Status::kOk);
-  core::MpcPlan none;
-  EXPECT_EQ(failed.Solve(Input(plan, test::StandingState(plan, cfg)), &none), Status::kSolverFailure);
-  EXPECT_EQ(none.outcome, core::MpcOutcome::kFailed);
-  EXPECT_EQ(none.seq, 0u);
-  EXPECT_EQ(failed.stats().last_outcome, core::MpcOutcome::kFailed);
+  for (const double viol_tol : {10.0, 1e-9}) {
+    const bool loose = viol_tol > 1.0;
+    cfg.solver.max_iter_cold = 1;
+    cfg.solver.acceptable_constr_viol_tol = viol_tol;
+    MpcSolver one;
+    ASSERT_EQ(one.Init(cfg), Status::kOk);
+    core::MpcPlan first;
+    EXPECT_EQ(one.Solve(Input(plan, test::StandingState(plan, cfg)), &first),
+              loose ? Status::kIterationLimit : Status::kSolverFailure);
+    EXPECT_EQ(first.outcome, loose ? core::MpcOutcome::kCapped : core::MpcOutcome::kFailed);
+    EXPECT_EQ(first.seq, loose ? 1u : 0u);
+    EXPECT_EQ(one.stats().last_outcome, first.outcome);
+    EXPECT_EQ(one.stats().capped, loose ? 1u : 0u);
+  }
 }
 
 TEST(MpcSolverTest, WallAndCpuBudgetsStopTheRunAtItsFirstCheck) {

@@ -46,6 +46,8 @@ TEST(MpcWorkerTest, ThreadPublishesPlansForSubmittedSnapshots) {
   EXPECT_GE(st.solves, 6u);
   EXPECT_EQ(st.failures, 0u);
   EXPECT_EQ(st.exceptions, 0u);
+  EXPECT_EQ(st.optimal + st.acceptable + st.capped + st.failures, st.published);  // every plan has one outcome
+  EXPECT_EQ(st.capped, 0u);
   // Bad input: counted, nothing published.
   ASSERT_EQ(worker.Start(), Status::kOk);
   MpcInput bad = StandInput(0.2);
@@ -77,7 +79,16 @@ TEST(MpcWorkerTest, SynchronousModeMatchesTheSolver) {
     }
     EXPECT_TRUE(worker.UpdatePlan());
     EXPECT_EQ(worker.plan().seq, a.seq);
+    EXPECT_EQ(worker.plan().outcome, b.outcome);
   }
+  // A forced timeout: the fallback plan is published and counted as a failure, not as an outcome of a fresh plan.
+  worker.solver().ForceTimeouts(1);
+  core::MpcPlan fallback;
+  EXPECT_EQ(worker.SolveSync(StandInput(0.15), &fallback), Status::kTimeout);
+  EXPECT_EQ(fallback.outcome, core::MpcOutcome::kFailed);
+  const MpcWorkerStats st = worker.stats();
+  EXPECT_EQ(st.failures, 1u);
+  EXPECT_EQ(st.optimal + st.acceptable + st.capped + st.failures, st.published);
 }
 
 }  // namespace
