@@ -26,6 +26,7 @@
 #include "firmware/runtime/log_flags.hpp"
 #include "firmware/runtime/log_sink.hpp"
 #include "firmware/runtime/mpc_runtime.hpp"
+#include "firmware/runtime/solver_json.hpp"
 #include "firmware/runtime/startup.hpp"
 #include "firmware/loaders/params.hpp"
 #include "firmware/runtime/rt_loop.hpp"
@@ -235,6 +236,7 @@ int Main(int argc, char** argv) {
                  start.Describe().c_str());
     (void)bus.Disable();
     worker.Stop();
+    stack.StopPlanner();
     return 1;
   }
   if (!quiet) std::fprintf(stderr, "strider-fw: %d buses, 25 drivers enabled; %s clock; scenario '%s' (%.2f s)\n",
@@ -247,6 +249,7 @@ int Main(int argc, char** argv) {
   const int rc = loop.Run();
   g_loop = nullptr;
   worker.Stop();
+  stack.StopPlanner();
 
   // Shutdown through damping, then disable.
   const auto period_ns = static_cast<std::int64_t>(std::llround(1e9 / params.rate_hz));
@@ -309,6 +312,10 @@ int Main(int argc, char** argv) {
     j.String("mode_final", ToString(loop.mode()));
     j.Integer("cycles", static_cast<long long>(st.cycles));
     j.Integer("rt_heap_allocations", static_cast<long long>(st.rt_heap_allocations));
+    j.Integer("overruns", static_cast<long long>(st.overruns));
+    LoopTimingJson(j, st, nullptr);
+    MpcJson(j, mpc_client, params.mpc_latency, -1.0, -1.0);
+    PlannerJson(j, stack.planner_client(), params.planner_latency);
     FaultsJson(j, faults, [&bus](const core::FaultRecord& r) { return FaultTarget(r, bus); });
     j.BeginArray("buses");
     for (int b = 0; b < bus.num_buses(); ++b) {

@@ -16,6 +16,7 @@
 #include "control/mpc/mpc_solver.hpp"
 #include "firmware/sim/campaign.hpp"
 #include "firmware/loaders/cli.hpp"
+#include "firmware/loaders/data_dir.hpp"
 #include "firmware/loaders/flight_log.hpp"
 #include "firmware/loaders/urdf_loader.hpp"
 #include "control/locomotion/controller.hpp"
@@ -29,6 +30,7 @@
 #include "firmware/loaders/params.hpp"
 #include "firmware/runtime/rt_loop.hpp"
 #include "firmware/runtime/rt_setup.hpp"
+#include "firmware/runtime/solver_json.hpp"
 #include "firmware/loaders/scenario.hpp"
 #include "firmware/loaders/scenario_world.hpp"
 #include "firmware/runtime/timing_stats.hpp"
@@ -104,11 +106,14 @@ class SimObserver final : public TickObserver {
   double fell_at() const { return fell_at_; }
   bool goal_reached() const { return goal_reached_; }
   const TimingStats& mpc_ms() const { return mpc_ms_; }
-  double mpc_iterations_p50() const {
+  /// Quantile q in [0, 1] of the completed solves' Ipopt iterations (nearest rank).
+  double mpc_iterations_quantile(double q) const {
     if (mpc_iterations_.empty()) return 0.0;
     std::vector<int> v = mpc_iterations_;
-    std::nth_element(v.begin(), v.begin() + static_cast<long>(v.size() / 2), v.end());
-    return v[v.size() / 2];
+    const auto k = static_cast<std::size_t>(std::ceil(q * static_cast<double>(v.size()))) - (q > 0.0 ? 1 : 0);
+    const auto i = std::min(k, v.size() - 1);
+    std::nth_element(v.begin(), v.begin() + static_cast<long>(i), v.end());
+    return v[i];
   }
   double max_estimation_error() const { return max_est_error_; }
   const core::Vec3& final_base() const { return final_base_; }
@@ -147,13 +152,23 @@ class RealtimeSimClock final : public hal::Clock {
   std::int64_t t0_;
 };
 
-void Stats(JsonWriter& j, const char* key, const TimingStats& s) {
-  j.BeginObject(key)
-      .Integer("count", static_cast<long long>(s.count()))
-      .Number("p50", s.Percentile(50))
-      .Number("p99", s.Percentile(99))
-      .Number("max", s.max())
-      .EndObject();
+/// Lockstep: every MPC and planner solve with its measured and modelled time (the latency models' calibration
+/// data, tools/calibrate_latency.py).
+void WriteSolveTables(const std::string& out, const ControllerStack& stack) {
+  if (const LockstepMpcClient* m = stack.has_mpc_runtime() ? stack.mpc_runtime_const().lockstep() : nullptr) {
+    std::ofstream o(out + "/mpc_solves.csv");
+    o << "t_snapshot,t_start,wall_ms,modelled_ms,iterations,factorizations,backsolves,outcome\n";
+    for (const LockstepSolveRecord& r : m->records())
+      o << r.t_snapshot << ',' << r.t_start << ',' << r.wall_ms << ',' << r.modelled_ms << ',' << r.work.iterations
+        << ',' << r.work.factorizations << ',' << r.work.backsolves << ',' << core::ToString(r.outcome) << '\n';
+  }
+  if (const LockstepPlannerClient* p = stack.planner_runtime().lockstep()) {
+    std::ofstream o(out + "/planner_solves.csv");
+    o << "t_request,t_start,wall_us,modelled_us,iterations,inner_iterations,safe\n";
+    for (const LockstepPlanRecord& r : p->records())
+      o << r.t_request << ',' << r.t_start << ',' << r.wall_us << ',' << r.modelled_us << ',' << r.iterations << ','
+        << r.inner_iterations << ',' << (r.safe ? 1 : 0) << '\n';
+  }
 }
 
 void WriteFootsteps(const std::string& path, const locomotion::Controller& c) {
@@ -306,6 +321,7 @@ int Main(int argc, char** argv) {
     });
     rt.join();
     worker.Stop();
+    stack.StopPlanner();
     if (!cli.on("--quiet") || refused) {
       std::printf("strider-sim: RT loop thread: %s\n", grant.Describe().c_str());
       std::printf("strider-sim: MPC thread: %s\n", mpc_grant.Describe().c_str());
@@ -340,6 +356,7 @@ int Main(int argc, char** argv) {
     }
   }
   WriteFootsteps(out + "/footsteps.csv", controller);
+  WriteSolveTables(out, stack);
   {
     std::ofstream o(out + "/obstacles.csv");
     o << "index,shape,size_x,size_y,size_z\n";
@@ -363,18 +380,10 @@ int Main(int argc, char** argv) {
   const core::Vec3 b = observer.final_base();
   j.Numbers("base_final_xyz", {b.x(), b.y(), b.z()});
   j.Bool("goal_reached", observer.goal_reached());
-  j.BeginObject("timing");
-  Stats(j, "mpc_solve_ms", observer.mpc_ms());
-  Stats(j, "planner_solve_us", st.planner_us);
-  Stats(j, "wbc_tick_us", st.wbc_us);
-  Stats(j, "tick_us", st.tick_us);
-  j.EndObject();
-  j.BeginObject("mpc");
-  j.Integer("solves", static_cast<long long>(mpc_client.solves()));
-  j.Integer("failures", static_cast<long long>(mpc_client.failures()));
-  j.Number("iterations_p50", observer.mpc_iterations_p50());
-  j.Integer("deadline_misses", static_cast<long long>(mpc_client.deadline_misses()));
-  j.EndObject();
+  LoopTimingJson(j, st, &observer.mpc_ms());
+  MpcJson(j, mpc_client, setup.params.mpc_latency, observer.mpc_iterations_quantile(0.5),
+          observer.mpc_iterations_quantile(0.99));
+  PlannerJson(j, stack.planner_client(), setup.params.planner_latency);
   j.Integer("rt_heap_allocations", static_cast<long long>(st.rt_heap_allocations));
   j.String("mode_final", ToString(loop.mode()));
   FaultsJson(j, loop.faults());
@@ -385,7 +394,7 @@ int Main(int argc, char** argv) {
   j.String("time_mode", realtime ? "realtime" : "lockstep");
   if (realtime) {
     j.Integer("overruns", static_cast<long long>(st.overruns));
-    Stats(j, "period_error_us", st.period_error_us);
+    StatsJson(j, "period_error_us", st.period_error_us);
     j.String("rt_privileges", grant.Describe());
   }
   j.EndObject();
@@ -397,6 +406,12 @@ int Main(int argc, char** argv) {
                 observer.goal_reached() ? "true" : "false", world.collision_count(),
                 static_cast<unsigned long long>(mpc_client.solves()),
                 static_cast<unsigned long long>(mpc_client.failures()));
+    // The 3D replay (tools/viewer), when this is a source tree.
+    std::error_code vec;
+    const fs::path viewer = fs::path(config::DataDir()).parent_path() / "tools" / "viewer" / "strider-view";
+    if (fs::exists(viewer, vec))
+      std::printf("strider-sim: view it  %s %s\n", viewer.lexically_normal().c_str(),
+                  fs::absolute(out, vec).lexically_normal().c_str());
   }
   if (rc != 0) {
     const core::FaultRecord& f = loop.faults().first();

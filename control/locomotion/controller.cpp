@@ -43,9 +43,11 @@ double MicrosSince(std::chrono::steady_clock::time_point t0) noexcept {
 
 }  // namespace
 
-void Controller::Init(const core::RobotDescription& desc, const ControllerParams& params, MpcClient* mpc) {
+void Controller::Init(const core::RobotDescription& desc, const ControllerParams& params, MpcClient* mpc,
+                      PlannerClient* planner) {
   p_ = params;
   mpc_ = mpc;
+  mpc_completed_ = 0;
   if (!(p_.rate_hz >= 100.0 && p_.rate_hz <= 4000.0))
     throw core::ConfigError("control.rate_hz = " + std::to_string(p_.rate_hz) + " is out of range [100, 4000] Hz");
   if (model_.Init(desc) != core::Status::kOk)
@@ -76,8 +78,12 @@ void Controller::Init(const core::RobotDescription& desc, const ControllerParams
   p_.estimator.dt = 1.0 / p_.rate_hz;
   if (estimator_.Init(p_.estimator) != core::Status::kOk)
     throw core::ConfigError("estimator: noise levels must be > 0 and dt in (0, 0.05] s");
-  if (planner_.Init(p_.planner) != core::Status::kOk)
-    throw core::ConfigError("planner: invalid footstep planner parameters");
+  if (planner != nullptr) {
+    planner_ = planner;
+  } else {
+    inline_planner_.Init(p_.planner);
+    planner_ = &inline_planner_;
+  }
   if (p_.planner_period_ticks < 1) throw core::ConfigError("planner.period_ticks must be >= 1");
   swing_.Init(SwingConfig{p_.swing_height_m, p_.swing_sink_m, p_.swing_freeze_fraction});
   if (!(p_.mpc_stale_s > p_.mpc.dt)) throw core::ConfigError("mpc.stale_s must exceed the node time mpc.dt");
@@ -128,6 +134,7 @@ core::Status Controller::Start(const TickInput& in) {
   }
   nominal_.swing_height = p_.swing_height_m;
   planned_ = nominal_;
+  ++walk_seq_;
   next_mpc_t_ = in.t;
   if (walk_scheduled_) {
     const core::Status w = SetWalk(scheduled_walk_);
@@ -162,6 +169,7 @@ core::Status Controller::SetWalk(const footstep::NominalParams& walk) {
   plan.seq = nominal_.seq + 1;
   nominal_ = plan;
   planned_ = plan;
+  ++walk_seq_;
   walking_ = true;
   walk_status_.phase = plan.count > 2 ? WalkPhase::kWalking : WalkPhase::kIdle;
   // Snapshots on the gait's node grid (the schedule changes exactly at node boundaries).
@@ -197,6 +205,7 @@ core::Status Controller::Command(const WalkCommand& c, double t) noexcept {
       for (int k = last + 1; k < core::kMaxContacts; ++k) plan->contact[static_cast<std::size_t>(k)] = core::Contact{};
       ++plan->seq;
     }
+    ++walk_seq_;
     walk_status_.phase = WalkPhase::kStopping;
     ++walk_status_.commands;
     return core::Status::kOk;
@@ -405,24 +414,52 @@ core::Status Controller::Walk(const TickInput& in, core::JointCommandSet* cmd) n
   const double t = in.t;
   tel_.planner_ran = false;
   tel_.mpc_submitted = false;
+  tel_.mpc_completed = false;
   tel_.planner_us = 0.0;
+  tel_.planner_inline_us = 0.0;
   tel_.mpc_call_us = 0.0;
-  // Footstep planner: re-solve periodically while obstacles are around; otherwise the nominal plan stands.
+  tel_.mpc_inline_us = 0.0;
+  // Footstep planner: a request every planner_period_ticks while obstacles are around; its reply is taken when it
+  // arrives (its own thread, or lockstep's modelled latency) if it is for the current walk. Otherwise the nominal
+  // plan stands.
+  tel_.planner_reply = false;
+  tel_.planner_stale_reply = false;
   if (walking_ && in.obstacles != nullptr && in.obstacles->count > 0) {
+    const auto t0 = std::chrono::steady_clock::now();
     if (tick_ % static_cast<std::uint64_t>(p_.planner_period_ticks) == 0) {
-      core::ContactPlan out;
-      const auto t0 = std::chrono::steady_clock::now();
-      planner_result_ = planner_.Solve(nominal_, t, *in.obstacles, &out);
-      tel_.planner_us = MicrosSince(t0);
+      planner_request_.id = ++planner_request_id_;
+      planner_request_.walk_seq = walk_seq_;
+      planner_request_.t = t;
+      planner_request_.nominal = nominal_;
+      planner_request_.obstacles = *in.obstacles;
+      planner_->Submit(planner_request_);
+    }
+    const PlannerReply& reply = planner_->Latest(t);
+    tel_.planner_us = MicrosSince(t0);
+    tel_.planner_inline_us = planner_->TakeInlineUs();
+    if (reply.id != planner_reply_id_) {
+      planner_reply_id_ = reply.id;
+      tel_.planner_reply = true;
       tel_.planner_ran = true;
-      tel_.planner_status = planner_result_.status;
-      tel_.planner_safe = planner_result_.safe;
-      tel_.planner_clearance_m = planner_result_.min_clearance_m;
-      tel_.planner_iterations = planner_result_.iterations;
-      if (planner_result_.status != core::Status::kInvalidInput &&
-          planner_result_.status != core::Status::kNotInitialised) {
-        out.seq = planned_.seq + 1;
-        planned_ = out;
+      planner_result_ = reply.result;
+      tel_.planner_status = reply.result.status;
+      tel_.planner_safe = reply.result.safe;
+      tel_.planner_clearance_m = reply.result.min_clearance_m;
+      tel_.planner_iterations = reply.result.iterations;
+      tel_.planner_solve_us = reply.solve_us;
+      if (reply.walk_seq != walk_seq_) {
+        tel_.planner_stale_reply = true;
+      } else if (reply.result.status != core::Status::kInvalidInput &&
+                 reply.result.status != core::Status::kNotInitialised) {
+        const std::uint32_t seq = planned_.seq + 1;
+        planned_ = reply.plan;
+        // Feet that touched down since the request keep their measured foothold (CommitFoothold).
+        for (int k = 0; k < planned_.count && k < nominal_.count; ++k) {
+          core::Contact& c = planned_.contact[static_cast<std::size_t>(k)];
+          const core::Contact& n = nominal_.contact[static_cast<std::size_t>(k)];
+          if (c.foot == n.foot && c.t_touchdown <= t + 1e-9) c.p_WS.head<2>() = n.p_WS.head<2>();
+        }
+        planned_.seq = seq;
       }
     }
   } else if (planned_.seq != nominal_.seq) {
@@ -437,13 +474,21 @@ core::Status Controller::Walk(const TickInput& in, core::JointCommandSet* cmd) n
     mpc_->Submit(input);
     tel_.mpc_call_us = MicrosSince(t0);
     tel_.mpc_submitted = true;
-    tel_.mpc_solve_ms = mpc_->last_solve_ms();
-    tel_.mpc_iterations = mpc_->last_iterations();
     // Stay on the grid: after a late snapshot (WALK entered after a grid instant, or a stall) the next one is the
     // first grid instant after t, so the contact switches stay at node boundaries.
     next_mpc_t_ += p_.mpc.dt * std::max(1.0, std::ceil((t + 1e-9 - next_mpc_t_) / p_.mpc.dt));
   }
-  const core::MpcPlan& plan = mpc_->Latest(t);
+  const auto t_latest = std::chrono::steady_clock::now();
+  const core::MpcPlan& plan = mpc_->Latest(t);  // lockstep: may run a snapshot that waited for the previous solve
+  tel_.mpc_call_us += MicrosSince(t_latest);
+  tel_.mpc_inline_us = mpc_->TakeInlineUs();
+  const std::uint64_t completed = mpc_->completed();
+  tel_.mpc_completed = completed != mpc_completed_;
+  mpc_completed_ = completed;
+  if (tel_.mpc_completed) {
+    tel_.mpc_solve_ms = mpc_->last_solve_ms();
+    tel_.mpc_iterations = mpc_->last_iterations();
+  }
   UpdateWalkStatus(t);
   const bool fresh = plan.seq > 0 && t - plan.t0 <= p_.mpc_stale_s;
   tel_.mpc_seq = plan.seq;

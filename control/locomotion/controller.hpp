@@ -22,6 +22,7 @@
 #include "control/wbc/whole_body_controller.hpp"
 #include "control/locomotion/controller_params.hpp"
 #include "control/locomotion/mpc_client.hpp"
+#include "control/locomotion/planner_client.hpp"
 #include "control/locomotion/swing_tracker.hpp"
 #include "control/locomotion/walk_command.hpp"
 
@@ -54,12 +55,18 @@ struct Telemetry {
   bool planner_safe = true;
   double planner_clearance_m = 0.0;
   int planner_iterations = 0;
-  bool mpc_submitted = false;
+  bool mpc_submitted = false;  ///< a snapshot was handed to the MPC this tick
+  bool mpc_completed = false;  ///< a solve's result arrived this tick (lockstep: a solve ran): mpc_solve_ms is new
   std::uint32_t plan_seq = 0;
   // Wall-clock figures of the last tick (not deterministic).
-  double planner_us = 0.0;    ///< footstep planner solve
-  double mpc_call_us = 0.0;   ///< MpcClient::Submit (lockstep: the whole solve)
-  double mpc_solve_ms = 0.0;  ///< solve time of the snapshot submitted this tick
+  double planner_us = 0.0;    ///< footstep planner: Submit + Latest (inline: the whole solve when one ran)
+  bool planner_reply = false;    ///< a planner reply arrived this tick
+  bool planner_stale_reply = false;  ///< ... and was for an earlier walk (dropped)
+  double planner_solve_us = 0.0;     ///< that reply's solve time (wall clock, in whichever thread solved it)
+  double mpc_call_us = 0.0;   ///< MpcClient::Submit + Latest (lockstep: the whole solve when one ran)
+  double mpc_inline_us = 0.0;   ///< of which solving in this thread (lockstep's stand-in for the MPC thread)
+  double planner_inline_us = 0.0;  ///< of planner_us, solving in this thread (lockstep's stand-in for its thread)
+  double mpc_solve_ms = 0.0;  ///< wall-clock time of the solve whose result arrived this tick (mpc_completed)
   int mpc_iterations = 0;     ///< its Ipopt iterations
 };
 
@@ -67,8 +74,10 @@ class Controller {
  public:
   using Planner = footstep::FootstepOptimiser<core::kMaxContacts, core::kMaxObstacles>;
 
-  /// Sizes everything and validates. @throws core::ConfigError naming the parameter. @rt init-only
-  void Init(const core::RobotDescription& desc, const ControllerParams& params, MpcClient* mpc);
+  /// Sizes everything and validates. `planner`: where the footstep planner runs (nullptr: an InlinePlanner owned by
+  /// the controller, solved inside the tick). @throws core::ConfigError naming the parameter. @rt init-only
+  void Init(const core::RobotDescription& desc, const ControllerParams& params, MpcClient* mpc,
+            PlannerClient* planner = nullptr);
 
   /// Initialises the estimator from the first measurement: the robot stands with both soles on z = 0, the world
   /// origin is below the midpoint of the soles, x along the heading. @rt init-only
@@ -119,14 +128,20 @@ class Controller {
 
   ControllerParams p_;
   MpcClient* mpc_ = nullptr;
+  std::uint64_t mpc_completed_ = 0;  ///< mpc_->completed() at the last tick
   model::RobotModel model_;
   model::RobotData kin_{model_};   // the estimator's leg kinematics (base at the origin, at rest)
   model::RobotData data_{model_};  // the estimated state: standing and whole-body control, MPC snapshots, references
   wbc::StandingController stand_;
   wbc::WholeBodyController wbc_;
   estimation::StateEstimator estimator_;
-  Planner planner_;
+  InlinePlanner inline_planner_;
+  PlannerClient* planner_ = nullptr;
   footstep::FootstepResult planner_result_{};
+  PlannerRequest planner_request_{};      ///< filled in place (a few kB)
+  std::uint64_t planner_request_id_ = 0;  ///< last request submitted
+  std::uint64_t planner_reply_id_ = 0;    ///< last reply taken
+  std::uint32_t walk_seq_ = 0;            ///< bumped by every new walk or stop: older planner replies are void
   int left_sole_ = -1, right_sole_ = -1, torso_ = -1;
 
   bool walk_scheduled_ = false;

@@ -7,6 +7,8 @@
 #include "control/core/robot_dims.hpp"
 #include "control/estimation/state_estimator.hpp"
 #include "control/footstep/footstep_optimiser.hpp"
+#include "control/locomotion/mpc_client.hpp"
+#include "control/locomotion/planner_client.hpp"
 #include "control/mpc/mpc_config.hpp"
 #include "control/wbc/standing_controller.hpp"
 #include "control/wbc/whole_body_controller.hpp"
@@ -23,10 +25,11 @@ struct ControllerParams {
   wbc::WbcConfig wbc;
   estimation::EstimatorConfig estimator;
   mpc::MpcConfig mpc;
-  double mpc_latency_s = 0.02;   ///< lockstep: a plan is visible this long after its snapshot
+  MpcLatencyModel mpc_latency;   ///< lockstep: a plan is visible L(work) after its solve starts
   double mpc_stale_s = 0.3;      ///< a plan older than this is stale: hold it, then damp
   footstep::FootstepConfig planner;
-  int planner_period_ticks = 10; ///< planner re-solve period while obstacles are present
+  int planner_period_ticks = 10; ///< planner request period while obstacles are present
+  PlannerLatencyModel planner_latency;  ///< lockstep: a planner reply is visible L(work) after its solve starts
   double swing_height_m = 0.08;
   double swing_sink_m = 0.01;    ///< swing reference ends this far below the surface
   double swing_freeze_fraction = 0.8;  ///< the touchdown target is frozen for the last 20 % of a swing

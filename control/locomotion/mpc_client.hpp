@@ -11,6 +11,30 @@
 
 namespace strider::locomotion {
 
+/// How the completed solves ended, and (lockstep) how many took longer on the wall clock than the latency model.
+struct MpcOutcomeCounts {
+  std::uint64_t optimal = 0, acceptable = 0, capped = 0, failed = 0;
+  std::uint64_t latency_exceeded = 0;  ///< lockstep: measured solve time > modelled latency L(work)
+  std::uint64_t deferred = 0;          ///< lockstep: snapshots that waited for the previous solve to end
+  std::uint64_t superseded = 0;        ///< lockstep: waiting snapshots replaced by a newer one (never solved)
+};
+
+/// Lockstep simulation's model of the MPC thread's solve time: a plan becomes visible L(work) after its solve starts,
+/// L = fixed + per_iteration * iterations + per_factorization * (KKT factorizations beyond one per iteration, i.e.
+/// inertia corrections). It depends on the solve's deterministic work only, so lockstep stays reproducible; it is
+/// calibrated so that the measured wall-clock solve time stays below it for >= 99 % of the solves of the obstacle
+/// campaign and the push map on the reference machine (README, "Honest time"), and the runs count the solves that
+/// exceeded it (summary.json mpc.latency_exceeded).
+struct MpcLatencyModel {
+  double fixed_ms = 4.0;
+  double per_iteration_ms = 2.0;
+  double per_factorization_ms = 1.0;
+  double Ms(const core::MpcSolveWork& w) const noexcept {
+    const int extra = w.factorizations > w.iterations ? w.factorizations - w.iterations : 0;
+    return fixed_ms + per_iteration_ms * w.iterations + per_factorization_ms * extra;
+  }
+};
+
 /// The MPC as the controller sees it. Implementations: firmware/runtime/mpc_runtime.hpp, and test doubles.
 class MpcClient {
  public:
@@ -26,6 +50,16 @@ class MpcClient {
   /// Wall-clock time and Ipopt iterations of the most recent completed solve.
   virtual double last_solve_ms() const noexcept = 0;
   virtual int last_iterations() const noexcept = 0;
+  /// Solves whose result has arrived so far (lockstep: run; threaded: plans received). A change since the last tick
+  /// means last_solve_ms() and last_iterations() are new.
+  virtual std::uint64_t completed() const noexcept { return solves(); }
+  /// True when Submit() and Latest() run the solve in the caller's thread (lockstep simulation): that time stands in
+  /// for the MPC thread and is not the RT tick's own.
+  virtual bool solves_inline() const noexcept { return false; }
+  /// Wall-clock time spent solving in the caller's thread since the last call [us] (0 unless solves_inline()).
+  virtual double TakeInlineUs() noexcept { return 0.0; }
+  /// Outcome counts of the completed solves (core::MpcOutcome), and the lockstep latency model's misses.
+  virtual MpcOutcomeCounts outcomes() const noexcept { return {}; }
 };
 
 }  // namespace strider::locomotion

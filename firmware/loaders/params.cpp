@@ -157,7 +157,14 @@ void ApplyParamsYaml(const std::string& yaml, const std::string& origin, Control
   if (auto m = top.OptionalMap("mpc")) {
     p->mpc.com_height = m->Double("com_height_m", 0.4, 1.0, "m", p->mpc.com_height);
     p->mpc.mu = m->Double("mu", 0.05, 2.0, "", p->mpc.mu);
-    p->mpc_latency_s = m->Double("latency_s", 0.0, 0.075, "s", p->mpc_latency_s);
+    if (m->Has("latency_s"))
+      throw core::ConfigError(
+          "mpc.latency_s: no longer a fixed latency; lockstep models it from each solve's work: set "
+          "mpc.latency_fixed_ms, mpc.latency_per_iteration_ms, mpc.latency_per_factorization_ms");
+    p->mpc_latency.fixed_ms = m->Double("latency_fixed_ms", 0.0, 75.0, "ms", p->mpc_latency.fixed_ms);
+    p->mpc_latency.per_iteration_ms = m->Double("latency_per_iteration_ms", 0.0, 20.0, "ms", p->mpc_latency.per_iteration_ms);
+    p->mpc_latency.per_factorization_ms =
+        m->Double("latency_per_factorization_ms", 0.0, 20.0, "ms", p->mpc_latency.per_factorization_ms);
     p->mpc_stale_s = m->Double("stale_s", 0.08, 2.0, "s", p->mpc_stale_s);
     p->mpc.weights.foot_xy = m->Double("w_foot_xy", 0.0, 1e6, "", p->mpc.weights.foot_xy);
     p->mpc.weights.foot_z = m->Double("w_foot_z", 0.0, 1e6, "", p->mpc.weights.foot_z);
@@ -170,6 +177,10 @@ void ApplyParamsYaml(const std::string& yaml, const std::string& origin, Control
   }
   if (auto f = top.OptionalMap("planner")) {
     p->planner_period_ticks = f->Int("period_ticks", 1, 1000, p->planner_period_ticks);
+    p->planner_latency.fixed_us = f->Double("latency_fixed_us", 0.0, 1e5, "us", p->planner_latency.fixed_us);
+    p->planner_latency.per_iteration_us =
+        f->Double("latency_per_iteration_us", 0.0, 1e4, "us", p->planner_latency.per_iteration_us);
+    p->planner_latency.per_inner_us = f->Double("latency_per_inner_us", 0.0, 1e4, "us", p->planner_latency.per_inner_us);
     p->planner.d_th_m = f->Double("d_th_m", 0.0, 1.0, "m", p->planner.d_th_m);
     p->planner.whole_body = f->Bool("whole_body", p->planner.whole_body);
     p->planner.predict_motion = f->Bool("predict_motion", p->planner.predict_motion);

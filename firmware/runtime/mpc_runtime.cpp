@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 #include "firmware/runtime/mpc_runtime.hpp"
 
+#include <chrono>
 #include <exception>
 
 #include "control/core/status.hpp"
@@ -9,24 +10,49 @@
 namespace strider::firmware {
 
 void LockstepMpcClient::Submit(const mpc::MpcInput& input) noexcept {
+  if (has_waiting_) ++counts_.superseded;  // the worker would take the newest snapshot
+  waiting_ = input;
+  has_waiting_ = true;
+  if (input.state.t + 1e-9 < busy_until_) ++counts_.deferred;
+  StartIfFree(input.state.t);
+}
+
+void LockstepMpcClient::StartIfFree(double t) noexcept {
+  if (!has_waiting_ || t + 1e-9 < busy_until_) return;
+  has_waiting_ = false;
   // The solver throws only on programming errors (config validated at init); keep the previous plan if it does.
   // The solve stands in for the MPC worker thread: its (Ipopt) allocations are not the RT loop's.
   const ScopedAllocPause pause;
   core::Status st = core::Status::kSolverFailure;
+  const auto t0 = std::chrono::steady_clock::now();
   try {
-    st = solver_.Solve(input, &pending_);
+    st = solver_.Solve(waiting_, &pending_);
   } catch (const std::exception&) {
     st = core::Status::kSolverFailure;
+    pending_.seq = 0;
   }
+  inline_us_ += std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
   ++solves_;
   last_ms_ = pending_.solve_ms;
   last_iterations_ = pending_.iterations;
+  last_latency_ms_ = latency_.Ms(pending_.work);
+  busy_until_ = t + last_latency_ms_ * 1e-3;
   if (st != core::Status::kOk && st != core::Status::kIterationLimit) ++failures_;
+  switch (pending_.outcome) {
+    case core::MpcOutcome::kOptimal: ++counts_.optimal; break;
+    case core::MpcOutcome::kAcceptable: ++counts_.acceptable; break;
+    case core::MpcOutcome::kCapped: ++counts_.capped; break;
+    case core::MpcOutcome::kFailed: ++counts_.failed; break;
+    case core::MpcOutcome::kNone: break;
+  }
   // The first solve is the cold initialisation during the stand phase: no footstep depends on it yet.
   if (solves_ > 1 && pending_.solve_ms > deadline_s_ * 1e3) ++misses_;
+  if (solves_ > 1 && pending_.solve_ms > last_latency_ms_) ++counts_.latency_exceeded;
+  if (records_.size() < records_.capacity())
+    records_.push_back({waiting_.state.t, t, pending_.solve_ms, last_latency_ms_, pending_.work, pending_.outcome});
   if (pending_.seq == 0) return;  // rejected input: nothing to publish
   has_pending_ = true;
-  pending_visible_at_ = input.state.t + latency_s_;
+  pending_visible_at_ = busy_until_;
 }
 
 const core::MpcPlan& LockstepMpcClient::Latest(double t) noexcept {
@@ -34,7 +60,18 @@ const core::MpcPlan& LockstepMpcClient::Latest(double t) noexcept {
     current_ = pending_;
     has_pending_ = false;
   }
+  StartIfFree(t);  // a snapshot that waited for the previous solve
   return current_;
+}
+
+locomotion::MpcOutcomeCounts ThreadedMpcClient::outcomes() const noexcept {
+  const mpc::MpcWorkerStats s = worker_.stats();
+  locomotion::MpcOutcomeCounts c;
+  c.optimal = s.optimal;
+  c.acceptable = s.acceptable;
+  c.capped = s.capped;
+  c.failed = s.failures;
+  return c;
 }
 
 const core::MpcPlan& ThreadedMpcClient::Latest(double) noexcept {
@@ -48,7 +85,7 @@ const core::MpcPlan& ThreadedMpcClient::Latest(double) noexcept {
   return worker_.plan();
 }
 
-void MpcRuntime::Init(mpc::MpcConfig config, double latency_s, bool threaded) {
+void MpcRuntime::Init(mpc::MpcConfig config, const locomotion::MpcLatencyModel& latency, bool threaded) {
   if (!threaded) mpc::DisableWallClockBudgets(&config.solver);
   mpc::MpcWorkerOptions wo;
   wo.mode = threaded ? mpc::MpcWorkerOptions::Mode::kThreaded : mpc::MpcWorkerOptions::Mode::kSynchronous;
@@ -57,7 +94,7 @@ void MpcRuntime::Init(mpc::MpcConfig config, double latency_s, bool threaded) {
   if (threaded)
     threaded_.emplace(worker_, config.dt);
   else
-    lockstep_.emplace(worker_.solver(), latency_s, config.dt);
+    lockstep_.emplace(worker_.solver(), latency, config.dt);
 }
 
 locomotion::MpcClient& MpcRuntime::client() noexcept {

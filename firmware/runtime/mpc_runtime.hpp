@@ -1,12 +1,13 @@
 // SPDX-License-Identifier: MIT
 // The MPC as a program runs it, behind the controller's locomotion::MpcClient interface (submit a state snapshot at
 // node instants, read the newest plan every tick).
-// Lockstep: solved synchronously at the snapshot, visible after a modelled latency (deterministic). Threaded: the
-// MpcWorker thread solves while the loop runs (real time).
+// Lockstep: solved in the loop's thread when the modelled MPC thread is free, visible after a latency modelled from
+// the solve's work (deterministic). Threaded: the MpcWorker thread solves while the loop runs (real time).
 #pragma once
 
 #include <cstdint>
 #include <optional>
+#include <vector>
 
 #include "control/core/messages/mpc_plan.hpp"
 #include "control/mpc/mpc_input.hpp"
@@ -16,12 +17,25 @@
 
 namespace strider::firmware {
 
-/// Synchronous solve at Submit(); the plan becomes visible `latency_s` later (modelled compute latency).
-/// Submit() runs Ipopt in the caller's thread: lockstep simulation only.
+/// One lockstep solve, for calibrating the latency model (strider-sim writes them to mpc_solves.csv).
+struct LockstepSolveRecord {
+  double t_snapshot = 0.0, t_start = 0.0;  ///< snapshot time, modelled start [s]
+  double wall_ms = 0.0, modelled_ms = 0.0;
+  core::MpcSolveWork work;
+  core::MpcOutcome outcome = core::MpcOutcome::kNone;
+};
+
+/// Lockstep stand-in for the MPC thread, deterministic and no kinder than it: a snapshot is solved when the "thread"
+/// is free (at Submit, or at the first tick after the previous solve's modelled end; a newer snapshot replaces one
+/// still waiting, as the worker takes the newest), and its plan becomes visible L(work) after that start
+/// (MpcLatencyModel). The solve itself runs in the caller's thread: lockstep simulation only.
 class LockstepMpcClient final : public locomotion::MpcClient {
  public:
-  LockstepMpcClient(mpc::MpcSolver& solver, double latency_s, double deadline_s)
-      : solver_(solver), latency_s_(latency_s), deadline_s_(deadline_s) {}
+  LockstepMpcClient(mpc::MpcSolver& solver, const locomotion::MpcLatencyModel& latency, double deadline_s,
+                    std::size_t record_capacity = 8192)
+      : solver_(solver), latency_(latency), deadline_s_(deadline_s) {
+    records_.reserve(record_capacity);
+  }
   void Submit(const mpc::MpcInput& input) noexcept override;
   const core::MpcPlan& Latest(double t) noexcept override;
   std::uint64_t solves() const noexcept override { return solves_; }
@@ -29,18 +43,36 @@ class LockstepMpcClient final : public locomotion::MpcClient {
   std::uint64_t deadline_misses() const noexcept override { return misses_; }
   double last_solve_ms() const noexcept override { return last_ms_; }
   int last_iterations() const noexcept override { return last_iterations_; }
+  bool solves_inline() const noexcept override { return true; }
+  double TakeInlineUs() noexcept override {
+    const double us = inline_us_;
+    inline_us_ = 0.0;
+    return us;
+  }
+  locomotion::MpcOutcomeCounts outcomes() const noexcept override { return counts_; }
+  /// Modelled latency of the most recent solve [ms].
+  double last_latency_ms() const noexcept { return last_latency_ms_; }
+  /// The first `capacity` solves (reserved at construction; none recorded beyond it).
+  const std::vector<LockstepSolveRecord>& records() const noexcept { return records_; }
 
  private:
+  void StartIfFree(double t) noexcept;
+
   mpc::MpcSolver& solver_;
-  double latency_s_;
+  locomotion::MpcLatencyModel latency_;
   double deadline_s_;
   core::MpcPlan current_{};
   core::MpcPlan pending_{};
   bool has_pending_ = false;
   double pending_visible_at_ = 0.0;
+  mpc::MpcInput waiting_{};   ///< snapshot submitted while the modelled solver was busy
+  bool has_waiting_ = false;
+  double busy_until_ = -1e300;  ///< modelled end of the solve in flight [s]
   std::uint64_t solves_ = 0, failures_ = 0, misses_ = 0;
-  double last_ms_ = 0.0;
+  locomotion::MpcOutcomeCounts counts_{};
+  double last_ms_ = 0.0, last_latency_ms_ = 0.0, inline_us_ = 0.0;
   int last_iterations_ = 0;
+  std::vector<LockstepSolveRecord> records_;
 };
 
 /// Real time: the MpcWorker thread solves the newest snapshot; the RT loop only exchanges POD through triple buffers.
@@ -54,6 +86,8 @@ class ThreadedMpcClient final : public locomotion::MpcClient {
   std::uint64_t deadline_misses() const noexcept override { return misses_; }
   double last_solve_ms() const noexcept override { return last_ms_; }
   int last_iterations() const noexcept override { return last_iterations_; }
+  std::uint64_t completed() const noexcept override { return received_; }
+  locomotion::MpcOutcomeCounts outcomes() const noexcept override;
 
  private:
   mpc::MpcWorker& worker_;
@@ -72,10 +106,12 @@ class ThreadedMpcClient final : public locomotion::MpcClient {
 class MpcRuntime {
  public:
   /// ConfigError when the solver cannot be initialised. @rt init-only
-  void Init(mpc::MpcConfig config, double latency_s, bool threaded);
+  void Init(mpc::MpcConfig config, const locomotion::MpcLatencyModel& latency, bool threaded);
   /// The client for Controller::Init (valid after Init).
   locomotion::MpcClient& client() noexcept;
   mpc::MpcWorker& worker() noexcept { return worker_; }
+  /// The lockstep client (nullptr when threaded).
+  const LockstepMpcClient* lockstep() const noexcept { return lockstep_ ? &*lockstep_ : nullptr; }
 
  private:
   mpc::MpcWorker worker_;

@@ -43,10 +43,12 @@ RtLoop::RtLoop(hal::Hal hal, locomotion::Controller& controller, const core::Rob
 // ---- The phases of one tick ----------------------------------------------------------------------------------
 
 core::Status RtLoop::ReadHal(std::uint64_t cycle, TickIo* io) noexcept {
+  const double t0 = NowUs();
   io->joints_status = hal_.joints.Read(&joints_);
   io->imu_status = hal_.imu.Read(&imu_);
   (void)hal_.obstacles.Read(&obstacles_);  // kWouldBlock keeps the previous set
   if (observer_ != nullptr) observer_->OnHalRead(cycle, &supervisor_.mutable_faults());
+  io->hal_us += NowUs() - t0;
   return io->joints_status != core::Status::kOk ? io->joints_status : io->imu_status;
 }
 
@@ -101,7 +103,7 @@ void RtLoop::Update(std::uint64_t cycle, double t, TickIo* io) noexcept {
       const core::Status sw = ctl_.Walk(in, &cmd_);
       const locomotion::Telemetry& tel = ctl_.telemetry();
       io->wbc_us += NowUs() - w0 - tel.mpc_call_us - tel.planner_us;
-      if (tel.planner_ran) stats_.planner_us.Add(tel.planner_us);
+      if (tel.planner_reply) stats_.planner_us.Add(tel.planner_solve_us);
       if (sw != core::Status::kOk) ++stats_.wbc_failures;
       io->plan_required = true;
       if (stop_.load(std::memory_order_relaxed)) {
@@ -117,7 +119,8 @@ void RtLoop::Update(std::uint64_t cycle, double t, TickIo* io) noexcept {
   stats_.wbc_us.Add(io->wbc_us);
 }
 
-void RtLoop::SuperviseAndWrite(std::uint64_t cycle, double t, const TickIo& io) noexcept {
+void RtLoop::SuperviseAndWrite(std::uint64_t cycle, double t, TickIo* io_out) noexcept {
+  const TickIo& io = *io_out;
   // Safety: measurements, the command, plan age, loop health, fall.
   const locomotion::Telemetry& tel = ctl_.telemetry();
   const core::Status se = io.estimator_status;
@@ -141,7 +144,9 @@ void RtLoop::SuperviseAndWrite(std::uint64_t cycle, double t, const TickIo& io) 
   }
   supervisor_.Sanitise(joints_, ctl_.params().damping_kd, &cmd_);
   cmd_.cycle = cycle;
+  const double w0 = NowUs();
   (void)hal_.joints.Write(cmd_);
+  io_out->hal_us += NowUs() - w0;
 }
 
 void RtLoop::Record(std::uint64_t cycle, double t, const TickIo& io, double tick_start_us) noexcept {
@@ -174,8 +179,8 @@ void RtLoop::Record(std::uint64_t cycle, double t, const TickIo& io, double tick
   s.mpc_seq = tel.mpc_seq;
   s.mpc_age = static_cast<float>(tel.mpc_age_s);
   s.plan_seq = tel.plan_seq;
-  s.mpc_solved = tel.mpc_submitted ? 1 : 0;
-  s.mpc_iterations = static_cast<std::uint16_t>(std::clamp(tel.mpc_submitted ? tel.mpc_iterations : 0, 0, 65535));
+  s.mpc_solved = tel.mpc_completed ? 1 : 0;
+  s.mpc_iterations = static_cast<std::uint16_t>(std::clamp(tel.mpc_completed ? tel.mpc_iterations : 0, 0, 65535));
   s.planner_ran = tel.planner_ran ? 1 : 0;
   s.planner_iterations = static_cast<std::uint16_t>(std::clamp(tel.planner_iterations, 0, 65535));
   s.planner_clearance = static_cast<float>(std::isfinite(tel.planner_clearance_m) ? tel.planner_clearance_m : -1.0);
@@ -226,14 +231,23 @@ void RtLoop::Record(std::uint64_t cycle, double t, const TickIo& io, double tick
   tm.cycle = cycle;
   tm.mono_ns = static_cast<std::uint64_t>(tick_start_us * 1e3);
   tm.wbc_us = static_cast<float>(io.wbc_us);
-  tm.planner_us = static_cast<float>(tel.planner_ran ? tel.planner_us : 0.0);
-  tm.mpc_solve_ms = static_cast<float>(tel.mpc_submitted ? tel.mpc_solve_ms : 0.0);
+  tm.planner_us = static_cast<float>(tel.planner_reply ? tel.planner_solve_us : 0.0);
+  tm.mpc_solve_ms = static_cast<float>(tel.mpc_completed ? tel.mpc_solve_ms : 0.0);
   rec.has_truth = false;
 
-  if (observer_ != nullptr) observer_->OnTick(cycle, t, mode_, &rec);
+  double observer_us = 0.0;
+  if (observer_ != nullptr) {
+    const double o0 = NowUs();
+    observer_->OnTick(cycle, t, mode_, &rec);
+    observer_us = NowUs() - o0;
+  }
   const double tick_us = NowUs() - tick_start_us;
   tm.tick_us = static_cast<float>(tick_us);
   stats_.tick_us.Add(tick_us);
+  const bool walk = io.plan_required;  // the controller's walk telemetry is this tick's
+  const double inline_us = walk ? tel.mpc_inline_us + tel.planner_inline_us : 0.0;
+  stats_.tick_compute_us.Add(std::max(0.0, tick_us - io.hal_us - observer_us - inline_us));
+  if (walk && tel.planner_us > 0.0) stats_.planner_tick_us.Add(std::max(0.0, tel.planner_us - tel.planner_inline_us));
   if (log_ != nullptr) {
     RecordEvents(cycle, t);
     log_->Push(rec);
@@ -347,7 +361,7 @@ int RtLoop::Run() {
     TickIo io;
     (void)ReadHal(cycle, &io);       // joints, IMU, obstacles; the backend's own faults
     Update(cycle, t, &io);           // estimator, mode machine, the mode's command
-    SuperviseAndWrite(cycle, t, io); // safety checks on measurements and command, then the HAL write
+    SuperviseAndWrite(cycle, t, &io); // safety checks on measurements and command, then the HAL write
     Record(cycle, t, io, tick_start_us);
     stats_.cycles = cycle + 1;
     if (exit_.load(std::memory_order_relaxed) || t + 0.5 / cfg_.rate_hz >= cfg_.duration_s) break;

@@ -55,7 +55,13 @@ struct LoopStats {
   std::uint64_t wbc_failures = 0;
   TimingStats tick_us;     ///< whole tick compute time [us] (wall clock)
   TimingStats wbc_us;      ///< estimator + WBC (dynamics + QP) [us]
-  TimingStats planner_us;  ///< footstep planner solves [us]
+  TimingStats planner_us;  ///< footstep planner solves, wherever they ran (its thread, or lockstep inline) [us]
+  /// Planner work inside the RT tick [us]: request and reply copies (not a lockstep inline solve, which stands in
+  /// for the planner thread), per tick that touched the planner.
+  TimingStats planner_tick_us;
+  /// The RT tick's own compute [us]: the tick without HAL I/O (simulation: the plant step), without the simulation
+  /// observer, and without lockstep's inline MPC and planner solves (their threads' stand-ins). Wall clock.
+  TimingStats tick_compute_us;
   TimingStats period_error_us;  ///< |actual wake-up - deadline| [us] (real time)
 };
 
@@ -85,6 +91,7 @@ class RtLoop {
     core::Status imu_status = core::Status::kOk;
     core::Status estimator_status = core::Status::kOk;
     double wbc_us = 0.0;         ///< estimator + WBC compute of this tick [us] (wall clock)
+    double hal_us = 0.0;         ///< HAL reads and write (in simulation: the plant) [us]
     bool plan_required = false;  ///< the mode needs a fresh MPC plan (WALK)
   };
   /// HAL reads into the loop's buffers; returns the first read error (kOk). @rt safe
@@ -94,7 +101,7 @@ class RtLoop {
   /// Estimator, mode machine and the mode's command. @rt safe
   void Update(std::uint64_t cycle, double t, TickIo* io) noexcept;
   /// Safety supervisor on measurements, command, plan age, loop health and fall; then the HAL write. @rt safe
-  void SuperviseAndWrite(std::uint64_t cycle, double t, const TickIo& io) noexcept;
+  void SuperviseAndWrite(std::uint64_t cycle, double t, TickIo* io) noexcept;
   /// The tick's log record, the observer, the tick statistics. @rt safe
   void Record(std::uint64_t cycle, double t, const TickIo& io, double tick_start_us) noexcept;
   /// Mode changes, newly latched faults and changed contact plans into the log's event and plan rings. @rt safe

@@ -14,10 +14,11 @@ ControllerStack::ControllerStack(const RobotSetup& setup, const Scenario* scenar
     client_ = mpc;
   } else {
     runtime_.emplace();
-    runtime_->Init(params.mpc, params.mpc_latency_s, options.threaded_mpc);
+    runtime_->Init(params.mpc, params.mpc_latency, options.threaded_mpc);
     client_ = &runtime_->client();
   }
-  controller_.Init(setup.desc, params, client_);
+  planner_runtime_.Init(params.planner, params.planner_latency, options.threaded_mpc);
+  controller_.Init(setup.desc, params, client_, &planner_runtime_.client());
   // The footsteps start from the stance measured when the loop starts (Controller::Start).
   if (scenario != nullptr && scenario->walk.enabled) controller_.ScheduleWalk(NominalWalk(*scenario, params.mpc.dt));
   loop_config_.rate_hz = params.rate_hz;

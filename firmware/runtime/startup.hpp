@@ -12,6 +12,7 @@
 #include "firmware/loaders/params.hpp"
 #include "firmware/loaders/scenario.hpp"
 #include "firmware/runtime/mpc_runtime.hpp"
+#include "firmware/runtime/planner_runtime.hpp"
 #include "firmware/runtime/rt_loop.hpp"
 
 namespace strider::firmware {
@@ -19,7 +20,9 @@ namespace strider::firmware {
 /// How a program runs the stack.
 struct StackOptions {
   /// Real time: the MPC in its worker thread (started later by mpc_runtime().worker().Start()) with wall-clock
-  /// budgets. Otherwise (lockstep sim, bus-paced firmware) solved in the loop's thread at its node instants.
+  /// budgets, and the footstep planner in its own thread. Otherwise (lockstep sim, bus-paced firmware) both are
+  /// solved in the loop's thread when their modelled thread is free, visible after a latency modelled from their
+  /// work (MpcLatencyModel, PlannerLatencyModel).
   bool threaded_mpc = false;
   bool lockstep = true;  ///< the loop's clock is simulated or bus-paced (the log is drained synchronously)
   double duration_s = std::numeric_limits<double>::infinity();  ///< loop time after which RtLoop::Run returns [s]
@@ -45,12 +48,19 @@ class ControllerStack {
   locomotion::MpcClient& mpc_client() noexcept { return *client_; }
   /// The MPC runtime (its worker thread in real time). @pre built without a client override.
   MpcRuntime& mpc_runtime() noexcept { return *runtime_; }
+  const MpcRuntime& mpc_runtime_const() const noexcept { return *runtime_; }
   bool has_mpc_runtime() const noexcept { return runtime_.has_value(); }
+  /// Where the footstep planner runs (its thread in real time).
+  locomotion::PlannerClient& planner_client() noexcept { return planner_runtime_.client(); }
+  /// Stops the planner thread (real time; idempotent). @rt init-only
+  void StopPlanner() { planner_runtime_.Stop(); }
+  const PlannerRuntime& planner_runtime() const noexcept { return planner_runtime_; }
   /// The RT loop's configuration: rate, stand ramp, the options' timing and mode.
   const LoopConfig& loop_config() const noexcept { return loop_config_; }
 
  private:
   std::optional<MpcRuntime> runtime_;
+  PlannerRuntime planner_runtime_;
   locomotion::MpcClient* client_ = nullptr;
   locomotion::Controller controller_;
   LoopConfig loop_config_;

@@ -32,7 +32,7 @@ set(RT_PATH_SRCS
   control/safety/safety_supervisor.cpp
   control/mpc/mpc_config.cpp control/mpc/contact_schedule.cpp control/mpc/foot_trajectory.cpp
   control/mpc/plan_interpolation.cpp
-  control/locomotion/controller.cpp control/locomotion/standing_configuration.cpp
+  control/locomotion/controller.cpp control/locomotion/planner_client.cpp control/locomotion/standing_configuration.cpp
   control/locomotion/swing_tracker.cpp
   firmware/loaders/params.cpp firmware/runtime/rt_loop.cpp firmware/runtime/log_sink.cpp
   firmware/runtime/flight_recorder.cpp firmware/loaders/flight_log.cpp

@@ -1,0 +1,121 @@
+// SPDX-License-Identifier: MIT
+#include "firmware/runtime/planner_runtime.hpp"
+
+#include <chrono>
+
+#include "control/core/status.hpp"
+
+namespace strider::firmware {
+namespace {
+
+double Solve(PlannerSolver& solver, const locomotion::PlannerRequest& rq, locomotion::PlannerReply* out) noexcept {
+  const auto t0 = std::chrono::steady_clock::now();
+  out->plan = rq.nominal;
+  out->result = solver.Solve(rq.nominal, rq.t, rq.obstacles, &out->plan);
+  out->solve_us = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
+  out->id = rq.id;
+  out->walk_seq = rq.walk_seq;
+  out->t = rq.t;
+  return out->solve_us;
+}
+
+}  // namespace
+
+// ---- Lockstep ----------------------------------------------------------------------------------------------------
+
+void LockstepPlannerClient::Submit(const locomotion::PlannerRequest& request) noexcept {
+  if (has_waiting_) ++counts_.superseded;  // the planner thread would take the newest request
+  waiting_ = request;
+  has_waiting_ = true;
+  StartIfFree(request.t);
+}
+
+void LockstepPlannerClient::StartIfFree(double t) noexcept {
+  if (!has_waiting_ || t + 1e-9 < busy_until_) return;
+  has_waiting_ = false;
+  const double us = Solve(solver_, waiting_, &pending_);
+  inline_us_ += us;
+  ++counts_.solves;
+  const double modelled_us = latency_.Us(pending_.result);
+  if (us > modelled_us) ++counts_.latency_exceeded;
+  busy_until_ = t + modelled_us * 1e-6;
+  if (records_.size() < records_.capacity())
+    records_.push_back({waiting_.t, t, us, modelled_us, pending_.result.iterations, pending_.result.inner_iterations,
+                        pending_.result.safe});
+  has_pending_ = true;
+}
+
+const locomotion::PlannerReply& LockstepPlannerClient::Latest(double t) noexcept {
+  if (has_pending_ && t + 1e-9 >= busy_until_) {
+    current_ = pending_;
+    has_pending_ = false;
+  }
+  StartIfFree(t);
+  return current_;
+}
+
+// ---- Threaded ----------------------------------------------------------------------------------------------------
+
+ThreadedPlannerClient::ThreadedPlannerClient(PlannerSolver& solver) : solver_(solver) {
+  thread_ = std::thread([this] { Run(); });
+}
+
+ThreadedPlannerClient::~ThreadedPlannerClient() { Stop(); }
+
+void ThreadedPlannerClient::Stop() {
+  running_.store(false, std::memory_order_relaxed);
+  if (thread_.joinable()) thread_.join();
+}
+
+void ThreadedPlannerClient::Submit(const locomotion::PlannerRequest& request) noexcept {
+  requests_.Write(request);
+  submitted_.store(++submitted_rt_, std::memory_order_relaxed);
+}
+
+const locomotion::PlannerReply& ThreadedPlannerClient::Latest(double) noexcept {
+  (void)replies_.Update();
+  return replies_.read();
+}
+
+locomotion::PlannerCounts ThreadedPlannerClient::counts() const noexcept {
+  locomotion::PlannerCounts c;
+  c.solves = solves_.load(std::memory_order_relaxed);
+  const std::uint64_t sub = submitted_.load(std::memory_order_relaxed);
+  c.superseded = sub > c.solves ? sub - c.solves : 0;  // requests never solved (replaced while it was busy)
+  return c;
+}
+
+void ThreadedPlannerClient::Run() {
+  while (running_.load(std::memory_order_relaxed)) {
+    if (!requests_.Update()) {
+      std::this_thread::sleep_for(std::chrono::microseconds(500));
+      continue;
+    }
+    (void)Solve(solver_, requests_.read(), &replies_.write_slot());
+    replies_.Publish();
+    solves_.fetch_add(1, std::memory_order_relaxed);
+  }
+}
+
+// ---- Runtime -----------------------------------------------------------------------------------------------------
+
+void PlannerRuntime::Init(const footstep::FootstepConfig& config, const locomotion::PlannerLatencyModel& latency,
+                          bool threaded) {
+  if (solver_.Init(config) != core::Status::kOk)
+    throw core::ConfigError("planner: invalid footstep planner parameters");
+  if (threaded)
+    threaded_.emplace(solver_);
+  else
+    lockstep_.emplace(solver_, latency);
+}
+
+locomotion::PlannerClient& PlannerRuntime::client() noexcept {
+  if (threaded_) return *threaded_;
+  return *lockstep_;
+}
+
+void PlannerRuntime::Stop() {
+  if (threaded_) threaded_->Stop();
+}
+
+}  // namespace strider::firmware

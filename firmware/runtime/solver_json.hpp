@@ -1,0 +1,84 @@
+// SPDX-License-Identifier: MIT
+// The "timing", "mpc" and "planner" parts of summary.json (strider-sim and strider-fw): the loop's timing
+// statistics, the MPC's and the planner's counters and, in lockstep, the latency models the run used.
+#pragma once
+
+#include "control/locomotion/mpc_client.hpp"
+#include "control/locomotion/planner_client.hpp"
+#include "firmware/runtime/json_writer.hpp"
+#include "firmware/runtime/rt_loop.hpp"
+#include "firmware/runtime/timing_stats.hpp"
+
+namespace strider::firmware {
+
+/// {"count", "p50", "p99", "max"} of one timing statistic.
+inline void StatsJson(JsonWriter& j, const char* key, const TimingStats& s) {
+  j.BeginObject(key)
+      .Integer("count", static_cast<long long>(s.count()))
+      .Number("p50", s.Percentile(50))
+      .Number("p99", s.Percentile(99))
+      .Number("max", s.max())
+      .EndObject();
+}
+
+/// "mpc": solves, failures, outcome classes, iterations (p50, p99 of the completed solves), deadline misses and,
+/// lockstep only, the latency model with the solves that exceeded it, and the snapshots that waited.
+inline void MpcJson(JsonWriter& j, const locomotion::MpcClient& mpc, const locomotion::MpcLatencyModel& model,
+                    double iterations_p50, double iterations_p99) {
+  const locomotion::MpcOutcomeCounts c = mpc.outcomes();
+  j.BeginObject("mpc");
+  j.Integer("solves", static_cast<long long>(mpc.solves()));
+  j.Integer("failures", static_cast<long long>(mpc.failures()));
+  j.Integer("optimal", static_cast<long long>(c.optimal));
+  j.Integer("acceptable", static_cast<long long>(c.acceptable));
+  j.Integer("capped", static_cast<long long>(c.capped));
+  if (iterations_p50 >= 0.0) j.Number("iterations_p50", iterations_p50);  // < 0: not collected by this program
+  if (iterations_p99 >= 0.0) j.Number("iterations_p99", iterations_p99);
+  j.Integer("deadline_misses", static_cast<long long>(mpc.deadline_misses()));
+  if (mpc.solves_inline()) {
+    j.BeginObject("latency_model")
+        .String("form", "fixed_ms + per_iteration_ms * iterations + per_factorization_ms * extra_factorizations")
+        .Number("fixed_ms", model.fixed_ms)
+        .Number("per_iteration_ms", model.per_iteration_ms)
+        .Number("per_factorization_ms", model.per_factorization_ms)
+        .EndObject();
+    j.Integer("latency_exceeded", static_cast<long long>(c.latency_exceeded));
+    j.Integer("deferred", static_cast<long long>(c.deferred));
+    j.Integer("superseded", static_cast<long long>(c.superseded));
+  }
+  j.EndObject();
+}
+
+/// "planner": solves, superseded requests and, lockstep only, its latency model and the solves that exceeded it.
+inline void PlannerJson(JsonWriter& j, const locomotion::PlannerClient& planner,
+                        const locomotion::PlannerLatencyModel& model) {
+  const locomotion::PlannerCounts c = planner.counts();
+  j.BeginObject("planner");
+  j.String("runs_in", planner.solves_inline() ? "lockstep (modelled thread)" : "own thread");
+  j.Integer("solves", static_cast<long long>(c.solves));
+  j.Integer("superseded", static_cast<long long>(c.superseded));
+  if (planner.solves_inline()) {
+    j.BeginObject("latency_model")
+        .String("form", "fixed_us + per_iteration_us * iterations + per_inner_us * inner_iterations")
+        .Number("fixed_us", model.fixed_us)
+        .Number("per_iteration_us", model.per_iteration_us)
+        .Number("per_inner_us", model.per_inner_us)
+        .EndObject();
+    j.Integer("latency_exceeded", static_cast<long long>(c.latency_exceeded));
+  }
+  j.EndObject();
+}
+
+/// "timing": the loop's statistics (wall clock) and the MPC's solve times.
+inline void LoopTimingJson(JsonWriter& j, const LoopStats& st, const TimingStats* mpc_solve_ms) {
+  j.BeginObject("timing");
+  if (mpc_solve_ms != nullptr) StatsJson(j, "mpc_solve_ms", *mpc_solve_ms);
+  StatsJson(j, "planner_solve_us", st.planner_us);
+  StatsJson(j, "planner_tick_us", st.planner_tick_us);
+  StatsJson(j, "wbc_tick_us", st.wbc_us);
+  StatsJson(j, "tick_us", st.tick_us);
+  StatsJson(j, "tick_compute_us", st.tick_compute_us);
+  j.EndObject();
+}
+
+}  // namespace strider::firmware
