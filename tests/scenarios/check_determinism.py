@@ -1,7 +1,8 @@
 #!/usr/bin/python3
 # SPDX-License-Identifier: MIT
 """Runs strider-sim twice with the same seed and checks that log.csv is byte-identical and that summary.json is
-identical apart from the wall-clock figures (timing, mpc.deadline_misses); then once with another seed when the
+identical apart from the wall-clock figures (WALL_CLOCK below: timing, the solves that took longer than the node
+time or than the latency model, the log's directory and its compressed sizes, which hold the timing stream); then once with another seed when the
 run has seeded noise, and checks that it differs.
 usage: check_determinism.py STRIDER_SIM OUT_DIR SCENARIO DURATION [extra strider-sim args...]"""
 import filecmp
@@ -17,9 +18,16 @@ def run(sim, out, scenario, duration, seed, extra):
     print("running:", " ".join(cmd), flush=True)
     subprocess.run(cmd, check=False)
     s = json.load(open(os.path.join(out, "summary.json")))
-    del s["timing"]
-    del s["mpc"]["deadline_misses"]
+    for path in WALL_CLOCK:
+        node = s
+        for k in path[:-1]:
+            node = node.get(k, {})
+        node.pop(path[-1], None)
     return s
+
+
+WALL_CLOCK = [("timing",), ("mpc", "deadline_misses"), ("mpc", "latency_exceeded"), ("planner", "latency_exceeded"),
+              ("log", "dir"), ("log", "bytes_written"), ("log", "bytes_on_disk"), ("log", "root_bytes")]
 
 
 def main():
