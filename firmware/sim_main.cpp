@@ -139,6 +139,9 @@ class SimObserver final : public TickObserver {
 class RealtimeSimClock final : public hal::Clock {
  public:
   explicit RealtimeSimClock(sim::World& world) : world_(world), t0_(mono_.now_ns()) {}
+  /// Loop time 0 is now: call right before RtLoop::Run, after the thread set-up (mlockall and the stack prefault
+  /// take seconds on a loaded machine; the world must not run ahead of the loop by that much). @rt init-only
+  void Restart() noexcept { t0_ = mono_.now_ns() - world_.time_ns(); }
   std::int64_t now_ns() const noexcept override { return mono_.now_ns() - t0_; }
   void SleepUntil(std::int64_t t_ns) noexcept override {
     while (world_.time_ns() + world_.step_ns() / 2 < t_ns)
@@ -301,6 +304,9 @@ int Main(int argc, char** argv) {
   int rc = 0;
   RtGrant grant;
   if (realtime) {
+    // ODE sizes its stepping arena at the first step: take it here, before the loop, as strider-jitter does
+    // (the loop counts every allocation of the RT thread in real time, the plant step included).
+    (void)world.Step();
     const int prio = static_cast<int>(cli.integer("--priority"));
     const int cpu = static_cast<int>(cli.integer("--cpu"));
     RtRequest req;
@@ -317,6 +323,7 @@ int Main(int argc, char** argv) {
         refused = true;
         return;
       }
+      rt_clock.Restart();
       rc = loop.Run();
     });
     rt.join();

@@ -8,14 +8,21 @@
 namespace {
 __attribute__((tls_model("initial-exec"))) thread_local bool t_counting = false;
 __attribute__((tls_model("initial-exec"))) thread_local std::uint64_t t_count = 0;
+// STRIDER_ALLOC_ABORT set when counting begins: a counted allocation aborts, so a debugger or core dump shows where
+// it came from (diagnosis of a non-zero rt_heap_allocations).
+__attribute__((tls_model("initial-exec"))) thread_local bool t_abort = false;
 
 inline void Note() noexcept {
-  if (t_counting) ++t_count;
+  if (t_counting) {
+    ++t_count;
+    if (t_abort) std::abort();
+  }
 }
 }  // namespace
 
 namespace strider::firmware {
 void AllocCounter::Begin() noexcept {
+  t_abort = std::getenv("STRIDER_ALLOC_ABORT") != nullptr;
   t_count = 0;
   t_counting = true;
 }

@@ -337,9 +337,11 @@ std::uint64_t RtLoop::WaitForNextPeriod(std::uint64_t cycle) noexcept {
     consecutive_overruns_ = 0;
   }
   if (consecutive_overruns_ > stats_.max_consecutive_overruns) stats_.max_consecutive_overruns = consecutive_overruns_;
-  {
-    const ScopedAllocPause pause;  // lockstep: the simulated physics runs here
+  if (cfg_.lockstep) {
+    const ScopedAllocPause pause;  // lockstep: the simulated physics runs here, standing in for the plant
     hal_.clock.SleepUntil(deadline_ns_);
+  } else {
+    hal_.clock.SleepUntil(deadline_ns_);  // real time: nothing paused (a simulated plant stepped here counts too)
   }
   if (!cfg_.lockstep) stats_.period_error_us.Add(static_cast<double>(hal_.clock.now_ns() - deadline_ns_) * 1e-3);
   return cycle;

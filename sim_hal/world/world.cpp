@@ -180,9 +180,24 @@ void World::Impl::Build() {
   dWorldSetCFM(world, cfg.world_cfm);
   dWorldSetQuickStepNumIterations(world, cfg.quickstep_iterations);
   dWorldSetAutoDisableFlag(world, 0);
+  // ODE sizes its stepping arena at the first step and regrows it when an island needs more (new contacts): reserve
+  // enough up front that a walk among obstacles never reallocates inside the control loop (the real-time sim's
+  // rt_heap_allocations counts the plant step).
+  dWorldStepReserveInfo reserve{};
+  reserve.struct_size = sizeof(reserve);
+  reserve.reserve_factor = 1.5F;
+  reserve.reserve_minimum = 8u << 20;
+  dWorldSetStepMemoryReservationPolicy(world, &reserve);
   robot_space = dSimpleSpaceCreate(nullptr);
   obstacle_space = dSimpleSpaceCreate(nullptr);
   contact_group = dJointGroupCreate(0);
+  {
+    // The contact group's arena grows when a step has more contacts than any before: grow it to the cap now (the
+    // joints are destroyed again at once and the arena kept), so the step never allocates for contacts.
+    dContact none{};
+    for (int i = 0; i < kMaxContactJoints; ++i) (void)dJointCreateContact(world, contact_group, &none);
+    dJointGroupEmpty(contact_group);
+  }
   ground = dCreatePlane(nullptr, 0, 0, 1, 0);
   dGeomSetData(ground, &ground_tag);
 

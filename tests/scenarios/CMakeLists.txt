@@ -30,6 +30,17 @@ set_tests_properties(scenario_stand_sim_test scenario_walk_sim_test scenario_pus
                      scenario_walk_800hz_sim_test scenario_determinism_sim_test
                      PROPERTIES LABELS sim RUN_SERIAL TRUE TIMEOUT 900)
 
+# Real time, nothing paused (README "Allocation"): the obstacle walk paced by the wall clock with the MPC and the
+# footstep planner in their own threads; the RT thread's counter excludes nothing (the ODE plant stepped in the
+# tick is counted too), so rt_heap_allocations must be 0. Whether the robot stays up depends on this machine's load
+# (wall-clock MPC), so a fault is allowed; the threads must have worked (solves) for the count to mean something.
+if(NOT STRIDER_SANITIZE)
+  add_test(NAME realtime_no_alloc_test
+    COMMAND ${CHECK} ${SIM} ${OUT}/realtime_obstacle obstacle --args "--realtime --duration 10" --any-exit-code
+            --expect rt_heap_allocations=0 --min mpc.solves=40 planner.solves=100)
+  set_tests_properties(realtime_no_alloc_test PROPERTIES LABELS "no_alloc;sim" RUN_SERIAL TRUE TIMEOUT 120)
+endif()
+
 # Short campaigns (issue 9), seeded and lockstep, so their outcome is deterministic. Bounds: the obstacle campaign's
 # success rate is checked against a floor below the full campaign's rate (README), the push map's forward cells
 # against the paper's 97.5 N x 0.1 s.

@@ -40,6 +40,8 @@ def main():
     ap.add_argument("--max", nargs="*", default=[])
     ap.add_argument("--min", nargs="*", default=[])
     ap.add_argument("--exit-code", type=int, default=0)
+    ap.add_argument("--any-exit-code", action="store_true",
+                    help="do not check the exit code (a fault is allowed; the expectations still are checked)")
     a = ap.parse_args()
     os.makedirs(a.out, exist_ok=True)
     cmd = [a.sim, "--scenario", a.scenario, "--out", a.out, "--quiet"] + shlex.split(a.args)
@@ -56,7 +58,7 @@ def main():
           [(round(s["timing"][k]["p50"], 2), round(s["timing"][k]["p99"], 2))
            for k in ("mpc_solve_ms", "planner_solve_us", "wbc_tick_us")])
     failed = []
-    if rc != a.exit_code:
+    if rc != a.exit_code and not (a.any_exit_code and rc in (0, 1)):
         failed.append("exit code %d, expected %d" % (rc, a.exit_code))
     for e in a.expect:
         k, v = e.split("=", 1)
