@@ -417,8 +417,10 @@ core::Status Controller::Walk(const TickInput& in, core::JointCommandSet* cmd) n
   tel_.mpc_completed = false;
   tel_.planner_us = 0.0;
   tel_.planner_inline_us = 0.0;
+  tel_.planner_inline_cpu_us = 0.0;
   tel_.mpc_call_us = 0.0;
   tel_.mpc_inline_us = 0.0;
+  tel_.mpc_inline_cpu_us = 0.0;
   // Footstep planner: a request every planner_period_ticks while obstacles are around; its reply is taken when it
   // arrives (its own thread, or lockstep's modelled latency) if it is for the current walk. Otherwise the nominal
   // plan stands.
@@ -437,6 +439,7 @@ core::Status Controller::Walk(const TickInput& in, core::JointCommandSet* cmd) n
     const PlannerReply& reply = planner_->Latest(t);
     tel_.planner_us = MicrosSince(t0);
     tel_.planner_inline_us = planner_->TakeInlineUs();
+    tel_.planner_inline_cpu_us = planner_->TakeInlineCpuUs();
     if (reply.id != planner_reply_id_) {
       planner_reply_id_ = reply.id;
       tel_.planner_reply = true;
@@ -482,6 +485,7 @@ core::Status Controller::Walk(const TickInput& in, core::JointCommandSet* cmd) n
   const core::MpcPlan& plan = mpc_->Latest(t);  // lockstep: may run a snapshot that waited for the previous solve
   tel_.mpc_call_us += MicrosSince(t_latest);
   tel_.mpc_inline_us = mpc_->TakeInlineUs();
+  tel_.mpc_inline_cpu_us = mpc_->TakeInlineCpuUs();
   const std::uint64_t completed = mpc_->completed();
   tel_.mpc_completed = completed != mpc_completed_;
   mpc_completed_ = completed;

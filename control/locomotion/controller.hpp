@@ -66,6 +66,8 @@ struct Telemetry {
   double mpc_call_us = 0.0;   ///< MpcClient::Submit + Latest (lockstep: the whole solve when one ran)
   double mpc_inline_us = 0.0;   ///< of which solving in this thread (lockstep's stand-in for the MPC thread)
   double planner_inline_us = 0.0;  ///< of planner_us, solving in this thread (lockstep's stand-in for its thread)
+  double mpc_inline_cpu_us = 0.0;      ///< mpc_inline_us as thread CPU time
+  double planner_inline_cpu_us = 0.0;  ///< planner_inline_us as thread CPU time
   double mpc_solve_ms = 0.0;  ///< wall-clock time of the solve whose result arrived this tick (mpc_completed)
   int mpc_iterations = 0;     ///< its Ipopt iterations
 };

@@ -58,6 +58,8 @@ class MpcClient {
   virtual bool solves_inline() const noexcept { return false; }
   /// Wall-clock time spent solving in the caller's thread since the last call [us] (0 unless solves_inline()).
   virtual double TakeInlineUs() noexcept { return 0.0; }
+  /// The same as thread CPU time [us] (0 unless solves_inline()).
+  virtual double TakeInlineCpuUs() noexcept { return 0.0; }
   /// Outcome counts of the completed solves (core::MpcOutcome), and the lockstep latency model's misses.
   virtual MpcOutcomeCounts outcomes() const noexcept { return {}; }
 };

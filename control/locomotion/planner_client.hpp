@@ -63,6 +63,8 @@ class PlannerClient {
   virtual bool solves_inline() const noexcept = 0;
   /// Wall-clock time spent solving in the caller's thread since the last call [us] (0 unless solves_inline()).
   virtual double TakeInlineUs() noexcept { return 0.0; }
+  /// The same as thread CPU time [us] (0 unless solves_inline()).
+  virtual double TakeInlineCpuUs() noexcept { return 0.0; }
   virtual PlannerCounts counts() const noexcept = 0;
 };
 

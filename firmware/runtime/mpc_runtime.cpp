@@ -6,6 +6,7 @@
 
 #include "control/core/status.hpp"
 #include "firmware/alloc_counter/alloc_counter.hpp"
+#include "firmware/runtime/thread_cpu_clock.hpp"
 
 namespace strider::firmware {
 
@@ -25,6 +26,7 @@ void LockstepMpcClient::StartIfFree(double t) noexcept {
   const ScopedAllocPause pause;
   core::Status st = core::Status::kSolverFailure;
   const auto t0 = std::chrono::steady_clock::now();
+  const double cpu0 = ThreadCpuUs();
   try {
     st = solver_.Solve(waiting_, &pending_);
   } catch (const std::exception&) {
@@ -32,6 +34,7 @@ void LockstepMpcClient::StartIfFree(double t) noexcept {
     pending_.seq = 0;
   }
   inline_us_ += std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
+  inline_cpu_us_ += ThreadCpuUs() - cpu0;
   ++solves_;
   last_ms_ = pending_.solve_ms;
   last_iterations_ = pending_.iterations;

@@ -49,6 +49,11 @@ class LockstepMpcClient final : public locomotion::MpcClient {
     inline_us_ = 0.0;
     return us;
   }
+  double TakeInlineCpuUs() noexcept override {
+    const double us = inline_cpu_us_;
+    inline_cpu_us_ = 0.0;
+    return us;
+  }
   locomotion::MpcOutcomeCounts outcomes() const noexcept override { return counts_; }
   /// Modelled latency of the most recent solve [ms].
   double last_latency_ms() const noexcept { return last_latency_ms_; }
@@ -70,7 +75,7 @@ class LockstepMpcClient final : public locomotion::MpcClient {
   double busy_until_ = -1e300;  ///< modelled end of the solve in flight [s]
   std::uint64_t solves_ = 0, failures_ = 0, misses_ = 0;
   locomotion::MpcOutcomeCounts counts_{};
-  double last_ms_ = 0.0, last_latency_ms_ = 0.0, inline_us_ = 0.0;
+  double last_ms_ = 0.0, last_latency_ms_ = 0.0, inline_us_ = 0.0, inline_cpu_us_ = 0.0;
   int last_iterations_ = 0;
   std::vector<LockstepSolveRecord> records_;
 };

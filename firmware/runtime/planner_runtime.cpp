@@ -4,6 +4,7 @@
 #include <chrono>
 
 #include "control/core/status.hpp"
+#include "firmware/runtime/thread_cpu_clock.hpp"
 
 namespace strider::firmware {
 namespace {
@@ -33,7 +34,9 @@ void LockstepPlannerClient::Submit(const locomotion::PlannerRequest& request) no
 void LockstepPlannerClient::StartIfFree(double t) noexcept {
   if (!has_waiting_ || t + 1e-9 < busy_until_) return;
   has_waiting_ = false;
+  const double cpu0 = ThreadCpuUs();
   const double us = Solve(solver_, waiting_, &pending_);
+  inline_cpu_us_ += ThreadCpuUs() - cpu0;
   inline_us_ += us;
   ++counts_.solves;
   const double modelled_us = latency_.Us(pending_.result);

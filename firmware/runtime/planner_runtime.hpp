@@ -45,6 +45,11 @@ class LockstepPlannerClient final : public locomotion::PlannerClient {
     inline_us_ = 0.0;
     return us;
   }
+  double TakeInlineCpuUs() noexcept override {
+    const double us = inline_cpu_us_;
+    inline_cpu_us_ = 0.0;
+    return us;
+  }
   locomotion::PlannerCounts counts() const noexcept override { return counts_; }
   /// The first `capacity` solves (reserved at construction).
   const std::vector<LockstepPlanRecord>& records() const noexcept { return records_; }
@@ -59,7 +64,7 @@ class LockstepPlannerClient final : public locomotion::PlannerClient {
   locomotion::PlannerReply pending_{}, current_{};
   bool has_pending_ = false;
   double busy_until_ = -1e300;  ///< modelled end of the solve in flight [s]
-  double inline_us_ = 0.0;
+  double inline_us_ = 0.0, inline_cpu_us_ = 0.0;
   locomotion::PlannerCounts counts_{};
   std::vector<LockstepPlanRecord> records_;
 };

@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "firmware/alloc_counter/alloc_counter.hpp"
+#include "firmware/runtime/thread_cpu_clock.hpp"
 
 namespace strider::firmware {
 namespace {
@@ -44,11 +45,13 @@ RtLoop::RtLoop(hal::Hal hal, locomotion::Controller& controller, const core::Rob
 
 core::Status RtLoop::ReadHal(std::uint64_t cycle, TickIo* io) noexcept {
   const double t0 = NowUs();
+  const double c0 = ThreadCpuUs();
   io->joints_status = hal_.joints.Read(&joints_);
   io->imu_status = hal_.imu.Read(&imu_);
   (void)hal_.obstacles.Read(&obstacles_);  // kWouldBlock keeps the previous set
   if (observer_ != nullptr) observer_->OnHalRead(cycle, &supervisor_.mutable_faults());
   io->hal_us += NowUs() - t0;
+  io->hal_cpu_us += ThreadCpuUs() - c0;
   return io->joints_status != core::Status::kOk ? io->joints_status : io->imu_status;
 }
 
@@ -145,8 +148,10 @@ void RtLoop::SuperviseAndWrite(std::uint64_t cycle, double t, TickIo* io_out) no
   supervisor_.Sanitise(joints_, ctl_.params().damping_kd, &cmd_);
   cmd_.cycle = cycle;
   const double w0 = NowUs();
+  const double c0 = ThreadCpuUs();
   (void)hal_.joints.Write(cmd_);
   io_out->hal_us += NowUs() - w0;
+  io_out->hal_cpu_us += ThreadCpuUs() - c0;
 }
 
 void RtLoop::Record(std::uint64_t cycle, double t, const TickIo& io, double tick_start_us) noexcept {
@@ -235,11 +240,13 @@ void RtLoop::Record(std::uint64_t cycle, double t, const TickIo& io, double tick
   tm.mpc_solve_ms = static_cast<float>(tel.mpc_completed ? tel.mpc_solve_ms : 0.0);
   rec.has_truth = false;
 
-  double observer_us = 0.0;
+  double observer_us = 0.0, observer_cpu_us = 0.0;
   if (observer_ != nullptr) {
     const double o0 = NowUs();
+    const double c0 = ThreadCpuUs();
     observer_->OnTick(cycle, t, mode_, &rec);
     observer_us = NowUs() - o0;
+    observer_cpu_us = ThreadCpuUs() - c0;
   }
   const double tick_us = NowUs() - tick_start_us;
   tm.tick_us = static_cast<float>(tick_us);
@@ -247,6 +254,9 @@ void RtLoop::Record(std::uint64_t cycle, double t, const TickIo& io, double tick
   const bool walk = io.plan_required;  // the controller's walk telemetry is this tick's
   const double inline_us = walk ? tel.mpc_inline_us + tel.planner_inline_us : 0.0;
   stats_.tick_compute_us.Add(std::max(0.0, tick_us - io.hal_us - observer_us - inline_us));
+  const double inline_cpu_us = walk ? tel.mpc_inline_cpu_us + tel.planner_inline_cpu_us : 0.0;
+  stats_.tick_compute_cpu_us.Add(
+      std::max(0.0, ThreadCpuUs() - io.cpu_start_us - io.hal_cpu_us - observer_cpu_us - inline_cpu_us));
   if (walk && tel.planner_us > 0.0) stats_.planner_tick_us.Add(std::max(0.0, tel.planner_us - tel.planner_inline_us));
   if (log_ != nullptr) {
     RecordEvents(cycle, t);
@@ -361,6 +371,7 @@ int RtLoop::Run() {
     const double tick_start_us = NowUs();
     const double t = static_cast<double>(deadline_ns_ - t0_ns_) * 1e-9;
     TickIo io;
+    io.cpu_start_us = ThreadCpuUs();
     (void)ReadHal(cycle, &io);       // joints, IMU, obstacles; the backend's own faults
     Update(cycle, t, &io);           // estimator, mode machine, the mode's command
     SuperviseAndWrite(cycle, t, &io); // safety checks on measurements and command, then the HAL write

@@ -62,6 +62,8 @@ struct LoopStats {
   /// The RT tick's own compute [us]: the tick without HAL I/O (simulation: the plant step), without the simulation
   /// observer, and without lockstep's inline MPC and planner solves (their threads' stand-ins). Wall clock.
   TimingStats tick_compute_us;
+  /// The same as thread CPU time [us]: what the tick computed, without the time it was preempted.
+  TimingStats tick_compute_cpu_us;
   TimingStats period_error_us;  ///< |actual wake-up - deadline| [us] (real time)
 };
 
@@ -92,6 +94,8 @@ class RtLoop {
     core::Status estimator_status = core::Status::kOk;
     double wbc_us = 0.0;         ///< estimator + WBC compute of this tick [us] (wall clock)
     double hal_us = 0.0;         ///< HAL reads and write (in simulation: the plant) [us]
+    double hal_cpu_us = 0.0;     ///< the same as thread CPU time [us]
+    double cpu_start_us = 0.0;   ///< thread CPU time at the start of the tick [us]
     bool plan_required = false;  ///< the mode needs a fresh MPC plan (WALK)
   };
   /// HAL reads into the loop's buffers; returns the first read error (kOk). @rt safe

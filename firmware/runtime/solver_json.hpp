@@ -78,6 +78,7 @@ inline void LoopTimingJson(JsonWriter& j, const LoopStats& st, const TimingStats
   StatsJson(j, "wbc_tick_us", st.wbc_us);
   StatsJson(j, "tick_us", st.tick_us);
   StatsJson(j, "tick_compute_us", st.tick_compute_us);
+  StatsJson(j, "tick_compute_cpu_us", st.tick_compute_cpu_us);
   j.EndObject();
 }
 
