@@ -213,10 +213,17 @@ int Main(int argc, char** argv) {
   cli.AddInt("--cpu", -1, 255, "--realtime: pin the RT loop to this CPU (-1: no pinning; the MPC takes the next)", -1);
   cli.AddSwitch("--require-rt", "--realtime: refuse to run unless memory locking and SCHED_FIFO are granted");
   cli.AddString("--campaign", "FILE", "run a robustness campaign (firmware/campaigns/*.yaml) instead of one scenario");
+  cli.AddString("--shard", "K/N", "with --campaign: run only the runs (push map: cells) i with i % N == K-1");
+  cli.AddString("--campaign-merge", "DIR...",
+                "merge shard output directories (--campaign --shard) into --out DIR, as one unsharded campaign");
   cli.AddSwitch("--quiet", "print only errors");
+  for (int i = 1; i < argc; ++i)  // a variable number of directories: parsed by the merge itself
+    if (std::string(argv[i]) == "--campaign-merge") return CampaignMergeMain(argc, argv);
   if (!cli.Parse(argc, argv, VersionText("strider-sim"))) return 0;
+  if (cli.given("--shard") && !cli.given("--campaign")) throw UsageError{"strider-sim: --shard needs --campaign FILE"};
 
   if (cli.given("--campaign")) {
+    const Shard shard = cli.given("--shard") ? ParseShard(cli.str("--shard")) : Shard{};
     CampaignSpec spec = LoadCampaign(cli.str("--campaign"));
     if (cli.given("--config")) {  // every run gets it; checked here so a bad file fails before 100 runs do
       spec.config = fs::absolute(cli.str("--config")).string();
@@ -226,12 +233,8 @@ int Main(int argc, char** argv) {
     std::error_code ec;
     const std::string self = fs::read_symlink("/proc/self/exe", ec).string();
     if (ec) throw core::ConfigError("cannot find this executable (/proc/self/exe): " + ec.message());
-    const int rc = RunCampaign(spec, self, out, cli.on("--quiet"));
-    const std::string plot = DataDir() + "/../tools/plot_campaign.py";
-    if (rc == 0 && fs::exists(plot, ec) && fs::exists("/usr/bin/python3", ec)) {
-      const std::string cmd = "/usr/bin/python3 '" + plot + "' '" + out + "'" + (cli.on("--quiet") ? " >/dev/null" : "");
-      if (std::system(cmd.c_str()) != 0) std::fprintf(stderr, "strider-sim: campaign plots failed (%s)\n", cmd.c_str());
-    }
+    const int rc = RunCampaign(spec, self, out, cli.on("--quiet"), shard);
+    if (rc == 0) RunCampaignPlots(out, cli.on("--quiet"));
     return rc;
   }
 

@@ -57,9 +57,46 @@ CampaignSpec LoadCampaign(const std::string& path);
 /// The i-th generated obstacle scenario (deterministic in seed and i).
 Scenario GenerateObstacleRun(const CampaignSpec& spec, int i);
 
-/// Runs the campaign with `sim_exe` as the per-run executable, writing DIR/campaign.json, DIR/runs/<i>/ and
-/// DIR/failures/<i>.yaml (+ .seed) for every failed run. Returns 0 (campaign completed; the success rate is a
-/// result, not an error) or 1 when a run could not be started.
-int RunCampaign(const CampaignSpec& spec, const std::string& sim_exe, const std::string& out_dir, bool quiet);
+/// A deterministic subset of a campaign: run (push map: cell) indices i with i % n == k - 1. {1, 1} = all.
+struct Shard {
+  int k = 1;
+  int n = 1;
+  bool given = false;  ///< --shard was given: campaign.json records "shard" (even 1/1)
+  bool Has(int i) const { return i % n == k - 1; }
+};
+
+/// Parses "K/N". @throws core::ConfigError "--shard: expected K/N with 1 <= K <= N <= 1000, got '...'"
+Shard ParseShard(const std::string& text);
+
+/// Failure taxonomy of one obstacle run (campaign.json runs[].outcome), rules applied in this order:
+///   crashed        no summary.json, or a nonzero exit without a latched fault (signal, exception, ...)
+///   contact        a robot-obstacle contact (collisions > 0), unless the fall provably came first
+///                  (fall time known, contact time known, fall earlier): a fall after a contact is "contact"
+///   fall           the robot fell (summary fell = true, or a latched `fall` fault)
+///   unreachable    the controller latched `goal_unreachable` (ended standing, the goal could not be reached safely)
+///   short_of_goal  the base scenario has a goal and summary goal_reached = false
+///   success        none of the above (success = true exactly for this class)
+/// The contact time is the first log.csv row whose running minimum clearance is 0 (the simulator sets it to 0 on
+/// contact); the fall time is the `fall` fault's time, else the first log.csv row with the base below 0.5 m.
+inline constexpr const char* kOutcomes[] = {"success", "fall", "contact", "short_of_goal", "unreachable", "crashed"};
+
+/// Runs the campaign (or the shard of it) with `sim_exe` as the per-run executable, writing DIR/campaign.json,
+/// DIR/runs/<i>/ and DIR/failures/<i>.yaml (+ .cmd) for every failed run. Returns 0 (campaign completed; the
+/// success rate is a result, not an error) or 1 when a run could not be started.
+int RunCampaign(const CampaignSpec& spec, const std::string& sim_exe, const std::string& out_dir, bool quiet,
+                const Shard& shard = Shard{});
+
+/// Merges the campaign.json of shard output directories into out_dir/campaign.json, exactly as the unsharded
+/// campaign writes it (same run/cell order and per-run text, totals recomputed), and copies (hard-links when it
+/// can) their runs/ and failures/. @throws core::ConfigError naming the shard directory when the shards come
+/// from different campaigns (name, kind, seed, config, campaign_digest), overlap, or miss runs (named).
+int MergeCampaign(const std::vector<std::string>& shard_dirs, const std::string& out_dir, bool quiet);
+
+/// strider-sim --campaign-merge DIR... --out DIR [--quiet]: parses its own arguments (a variable number of
+/// directories), merges, draws the plots. Bad input: UsageError / ConfigError (exit 2).
+int CampaignMergeMain(int argc, char** argv);
+
+/// tools/plot_campaign.py DIR when it and /usr/bin/python3 are there (outcome.png / push_map.png).
+void RunCampaignPlots(const std::string& out_dir, bool quiet);
 
 }  // namespace strider::firmware

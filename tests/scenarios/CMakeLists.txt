@@ -42,3 +42,12 @@ add_test(NAME campaign_push_short_sim_test
           push --min-forward-impulse 9.75)
 set_tests_properties(campaign_obstacles_short_sim_test campaign_push_short_sim_test
                      PROPERTIES LABELS "sim;campaign" RUN_SERIAL TRUE TIMEOUT 1200)
+
+# Sharded campaigns ([robust]): a tiny campaign unsharded and as 2 shards + --campaign-merge give the same
+# campaign.json (per-run results and totals, apart from wall-clock figures); bad --shard / --campaign-merge input
+# exits 2 naming the flag or field. About 35 s each on 2 cores.
+set(CHECK_SHARDS /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_campaign_shards.py ${SIM})
+add_test(NAME campaign_shard_merge_obstacles_test COMMAND ${CHECK_SHARDS} ${OUT}/campaign_shards_obstacles obstacles)
+add_test(NAME campaign_shard_merge_push_test COMMAND ${CHECK_SHARDS} ${OUT}/campaign_shards_push push)
+set_tests_properties(campaign_shard_merge_obstacles_test campaign_shard_merge_push_test
+                     PROPERTIES LABELS "sim;campaign" RUN_SERIAL TRUE TIMEOUT 90)

@@ -47,11 +47,16 @@ def main():
         ok_runs = [r for r in runs if r.get("success")]
         check("%d runs, each with its summary" % len(runs), len(runs) == t["runs"] and all("summary" in r for r in runs))
         check("totals agree with the runs (%d successes)" % len(ok_runs), t["successes"] == len(ok_runs))
+        check("totals: the outcome counts cover every run (%s)" % t.get("outcomes"),
+              sum(t.get("outcomes", {}).values()) == t["runs"] and
+              all(t["outcomes"][k] == sum(r["outcome"] == k for r in runs) for k in t["outcomes"]))
         for r in runs:
             s = r["summary"]
             want = (not s["fell"]) and s["collisions"] == 0 and s["goal_reached"]
-            check("run %d: success=%s matches fell=%s collisions=%s goal_reached=%s" %
-                  (r["index"], r["success"], s["fell"], s["collisions"], s["goal_reached"]), want == r["success"])
+            check("run %d: outcome=%s success=%s matches fell=%s collisions=%s goal_reached=%s" %
+                  (r["index"], r["outcome"], r["success"], s["fell"], s["collisions"], s["goal_reached"]),
+                  r["success"] == (r["outcome"] == "success") and (want or not r["success"]) and
+                  (r["success"] or not want or r["outcome"] == "crashed"))
             if not r["success"]:
                 base = os.path.join(a.out, "failures", str(r["index"]))
                 check("run %d: reproducer %s.yaml and .cmd written" % (r["index"], base),
