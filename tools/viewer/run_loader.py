@@ -349,8 +349,16 @@ def LoadRun(run_dir, model=None, rate_hz=DEFAULT_RATE_HZ, name=None):
     return replay
 
 
+# Per-run keys of the campaign's failure taxonomy (strider-sim --campaign; firmware/sim/campaign.hpp): not parameters.
+TAXONOMY_KEYS = ("outcome", "fell", "contact", "first_fault", "first_fault_s", "first_contact_s", "fall_s", "exit_code",
+                 "obstacle_count")
+
+
 def FailureClass(run):
-    """The campaign's own failure class when it has one, else one derived from the run's summary."""
+    """The campaign's own failure class when it has one ("outcome": success | fall | contact | short_of_goal |
+    unreachable | crashed; older files: "failure_class"), else one derived from the run's summary."""
+    if run.get("outcome"):
+        return "" if run["outcome"] == "success" else run["outcome"]
     if run.get("failure_class"):
         return run["failure_class"]
     if run.get("success"):
@@ -378,8 +386,8 @@ def _run_parameters(run):
         p["entry_time_s"] = [o.get("entry_time_s") for o in obs]
         p["speed_mps"] = [o.get("speed_mps") for o in obs]
     for k, v in run.items():  # other scalar parameters a campaign kind may add
-        if k not in ("index", "seed", "success", "summary", "obstacles", "failure_class") and not isinstance(
-                v, (dict, list)):
+        if k not in ("index", "seed", "success", "summary", "obstacles", "failure_class") + TAXONOMY_KEYS and \
+                not isinstance(v, (dict, list)):
             p[k] = v
     return p
 

@@ -179,6 +179,21 @@ class CampaignTest(unittest.TestCase):
             self.assertEqual([r["viewable"] for r in c["runs"]], [False, True, False, False, False, False])
             self.assertEqual(c["runs"][1]["parameters"]["radius_m"], [0.3])
 
+    def test_outcome_taxonomy(self):  # strider-sim --campaign: "outcome" per run, read as the failure class
+        with tempfile.TemporaryDirectory() as d:
+            runs = [{"index": 0, "seed": 1, "success": True, "outcome": "success", "obstacle_count": 1,
+                     "first_fault": None, "first_fault_s": None, "summary": {"fell": False}},
+                    {"index": 1, "seed": 2, "success": False, "outcome": "contact", "fell": True, "contact": True,
+                     "first_fault": "fall", "first_fault_s": 3.2, "summary": {"fell": True, "collisions": 1}},
+                    {"index": 2, "seed": 3, "success": False, "outcome": "short_of_goal", "failure_class": "old",
+                     "summary": {"fell": False, "goal_reached": False}}]
+            with open(os.path.join(d, "campaign.json"), "w") as f:
+                json.dump({"name": "t", "kind": "obstacles", "runs": runs}, f)
+            c = run_loader.LoadCampaign(d)
+            self.assertEqual([(r["index"], r["failure_class"]) for r in c["runs"]],
+                             [(1, "contact"), (2, "short_of_goal"), (0, "")])
+            self.assertEqual(c["runs"][0]["parameters"], {})  # taxonomy keys are results, not parameters
+
     def test_push_map_lists_its_run_directories(self):  # its campaign.json has cells, no run list
         with tempfile.TemporaryDirectory() as d:
             with open(os.path.join(d, "campaign.json"), "w") as f:
