@@ -239,21 +239,40 @@ class Run:
         self.rate_hz = float(self.info.get("rate_hz", "1000"))
 
     def raw(self, name):
-        """Records of a stream as bytes (n, size), merged across files and tiers in cycle order, duplicates once."""
+        """Records of a stream as bytes (n, size) in cycle order: the log tier's files in order, merged with the
+        full-rate tier's (a record present in both tiers, same cycle and same bytes, is given once; at equal cycles
+        the log tier's records come first), as StreamCursor does in C++."""
         st = self.schema.streams.get(name)
         if st is None:
             raise FormatError("no stream '%s' (streams: %s)" % (name, " ".join(self.schema.streams)))
-        parts = [r for r in (f.records(name) for f in self.files) if r is not None and r.shape[1] == st.size]
-        if not parts:
-            return np.zeros((0, st.size), np.uint8), st
-        a = np.concatenate(parts)
-        cyc = a[:, 0:8].copy().view("<u8").ravel()
-        order = np.argsort(cyc, kind="stable")
-        a, cyc = a[order], cyc[order]
-        if len(a) > 1:  # the same record in both tiers is kept once
-            same = np.concatenate([[False], (cyc[1:] == cyc[:-1]) & np.all(a[1:] == a[:-1], axis=1)])
-            a = a[~same]
-        return a, st
+        tiers = []
+        for paths in (self.log_files, self.full_files):
+            parts = [r for r in (f.records(name) for f in self.files if f.path in paths)
+                     if r is not None and r.shape[1] == st.size]
+            a = np.concatenate(parts) if parts else np.zeros((0, st.size), np.uint8)
+            cyc = a[:, 0:8].copy().view("<u8").ravel()
+            order = np.argsort(cyc, kind="stable")
+            tiers.append(a[order])
+        a, b = tiers
+        if len(a) and len(b):  # drop the full tier's copies of records the log tier holds
+            ca = a[:, 0:8].copy().view("<u8").ravel()
+            cb = b[:, 0:8].copy().view("<u8").ravel()
+            cand = np.isin(cb, ca)
+            if cand.any():
+                have = {}
+                for row in a[np.isin(ca, cb[cand])]:
+                    k = row.tobytes()
+                    have[k] = have.get(k, 0) + 1
+                keep = np.ones(len(b), bool)
+                for i in np.nonzero(cand)[0]:
+                    k = b[i].tobytes()
+                    if have.get(k, 0) > 0:
+                        have[k] -= 1
+                        keep[i] = False
+                b = b[keep]
+        m = np.concatenate([a, b])
+        cyc = m[:, 0:8].copy().view("<u8").ravel()
+        return m[np.argsort(cyc, kind="stable")], st
 
     def stream(self, name):
         """A numpy structured array of the stream; fields scaled into their units are given as float arrays
