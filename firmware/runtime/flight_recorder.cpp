@@ -384,6 +384,7 @@ struct FlightRecorder::Impl {
     return free_est > free_written ? free_est - free_written : 0;
   }
 
+  /// Counts a loss. `why` == nullptr: a loss while backing off after a write error (last_error keeps that error).
   void Lose(Tier& tr, std::uint32_t records, const char* why) {
     ++c->blocks_lost;
     c->records_lost += records;
@@ -391,7 +392,8 @@ struct FlightRecorder::Impl {
       c->degraded = true;
       c->first_loss_t = now_t;
     }
-    c->last_error = why;
+    if (why == nullptr) why = "backing off after a write error";
+    else c->last_error = why;
     if (!warned) {
       warned = true;
       std::fprintf(stderr, "%s: flight log degraded at t=%.3f s (%s tier): %s; the loop goes on, losses are counted\n",
@@ -601,7 +603,7 @@ struct FlightRecorder::Impl {
     p.first_wall = -1.0;
     if (!tr.enabled) return;
     if (now_t < tr.retry_after) {  // backing off after a failure: counted, not tried
-      Lose(tr, n, "backing off after a write error");
+      Lose(tr, n, nullptr);
       p.buf.clear();
       return;
     }

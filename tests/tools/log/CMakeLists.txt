@@ -8,4 +8,14 @@ if(STRIDER_WITH_ODE)
            COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/kill_walk_test.py ${LOG_TEST_ARGS}
                    ${CMAKE_CURRENT_BINARY_DIR}/kill)
   set_tests_properties(log_kill_walk_test PROPERTIES LABELS "sim;logs" TIMEOUT 60)
+  add_test(NAME log_full_disk_walk_test
+           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/full_disk_walk_test.py ${LOG_TEST_ARGS}
+                   ${CMAKE_CURRENT_BINARY_DIR}/full_disk)
+  set_tests_properties(log_full_disk_walk_test PROPERTIES LABELS "sim;logs" TIMEOUT 60)
+  foreach(s walk push obstacle)
+    add_test(NAME log_csv_${s}_test
+             COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/csv_columns_test.py ${LOG_TEST_ARGS}
+                     ${CMAKE_CURRENT_BINARY_DIR}/csv_${s} ${s})
+    set_tests_properties(log_csv_${s}_test PROPERTIES LABELS "sim;logs" TIMEOUT 60)
+  endforeach()
 endif()
