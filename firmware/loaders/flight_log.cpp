@@ -329,7 +329,8 @@ bool Schema::Decode(std::string_view text, Schema* out, std::string* error) {
       for (StreamSchema& c : s.streams)
         if (c.id == id) st = &c;
       if (st == nullptr) return fail("field of undeclared stream " + tok[1]);
-      if (offset + count * SizeOf(f.type) > st->record_size)
+      // (offset is checked alone first: offset + size could wrap around 2^64)
+      if (offset > st->record_size || count * SizeOf(f.type) > st->record_size - offset)
         return fail("field " + tok[5] + " lies outside its record");
       if (st->Find(tok[5]) != nullptr) return fail("field " + tok[5] + " declared twice");
       f.offset = static_cast<std::uint32_t>(offset);
@@ -624,8 +625,10 @@ bool LogFile::Decode(const BlockRef& b, std::vector<std::uint8_t>* out, std::str
   for (std::size_t i = 0; i < n; ++i) {
     std::uint8_t* r = out->data() + i * rs;
     for (std::size_t j = 0; j < rs; ++j) r[j] = shuffled[j * n + i];
-    if (i > 0)
-      for (std::size_t j = 0; j < rs; ++j) r[j] = static_cast<std::uint8_t>(r[j] ^ r[j - rs]);
+    if (i > 0) {
+      const std::uint8_t* prev = r - rs;  // (r[j - rs] would wrap j - rs around: UB in the pointer sum)
+      for (std::size_t j = 0; j < rs; ++j) r[j] = static_cast<std::uint8_t>(r[j] ^ prev[j]);
+    }
   }
   return true;
 #else

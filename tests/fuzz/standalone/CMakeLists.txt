@@ -30,6 +30,15 @@ endforeach()
 target_sources(fuzz_frame_decoder PRIVATE ${SRC}/firmware/loaders/urdf_loader.cpp)
 target_link_libraries(fuzz_frame_decoder PRIVATE PkgConfig::URDFDOM)
 
+# [logs] The flight log reader (pure std + zlib).
+find_package(ZLIB REQUIRED)
+add_executable(fuzz_flight_log ${SRC}/tests/fuzz/fuzz_flight_log.cpp ${SRC}/firmware/loaders/flight_log.cpp)
+target_include_directories(fuzz_flight_log PRIVATE ${SRC})
+target_compile_options(fuzz_flight_log PRIVATE ${SAN})
+target_link_options(fuzz_flight_log PRIVATE ${SAN})
+target_compile_definitions(fuzz_flight_log PRIVATE STRIDER_HAVE_ZLIB=1)
+target_link_libraries(fuzz_flight_log PRIVATE ZLIB::ZLIB)
+
 # [ops] The operator link: the lcm-gen'd types, the protocol, the obstacle source, strider-ctl's views.
 find_program(LCM_GEN lcm-gen REQUIRED)
 pkg_check_modules(SODIUM REQUIRED IMPORTED_TARGET libsodium)
