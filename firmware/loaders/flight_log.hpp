@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: MIT
 // The Strider flight log format (SFL, version 1): what the writer (firmware/runtime/flight_recorder) and every
 // reader (strider-log, strider-sim's log.csv, tools/log/strider_log.py, the fuzz target) share. Pure std code (+
-// zlib when the build has it). Specification: tools/log/FORMAT.md.
+// zlib when the build has it). Specification: tools/log/README.md (The format).
 //
 // A log file is a sequence of blocks. Every block has a 48-byte header (magic "SFLB", type, stream, codec, sizes,
 // record count, sequence number, first cycle, CRC-32 of the payload, CRC-32 of the header) and a payload. The

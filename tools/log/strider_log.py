@@ -1,6 +1,6 @@
 #!/usr/bin/python3
 # SPDX-License-Identifier: MIT
-"""Python reader of the Strider flight log (format: tools/log/FORMAT.md; the C++ reader is
+"""Python reader of the Strider flight log (format: tools/log/README.md; the C++ reader is
 firmware/loaders/flight_log.cpp, the command-line tool strider-log). Standard library + numpy.
 
   import strider_log
