@@ -479,6 +479,11 @@ TEST(FlightRecorderTest, SchemaRoundTripsAndRejectsMalformedHeaders) {
                           "SFL 1\nfield 1 0 u8 1 x - 1\n", "SFL 1\nstream 1 a 8 tick\nstream 1 b 8 tick\n",
                           "SFL 1\nbogus\n", "SFL 1\nstream 1 a 0 tick\n"})
     EXPECT_FALSE(flog::Schema::Decode(bad, &back, &err)) << bad;
+  // An offset near 2^64 must not wrap the outside-its-record check (offset + size would be 0 here).
+  err.clear();
+  EXPECT_FALSE(flog::Schema::Decode("SFL 1\nstream 1 a 16 tick\nfield 1 18446744073709551615 u8 1 x - 1\n", &back,
+                                    &err));
+  EXPECT_NE(err.find("field x lies outside its record"), std::string::npos) << err;
 }
 
 }  // namespace
