@@ -6,7 +6,11 @@
 // timing and every stream), WriteEvents and Cut, one of them per input (whose output must read back). No crash (ASan/UBSan), no hang
 // (-timeout), no unbounded allocation (-rss_limit_mb / -malloc_limit_mb); a refusal must say why (a non-empty
 // error), else the harness traps.
+#include <sys/stat.h>
 #include <unistd.h>
+
+#include <cerrno>
+#include <cstdlib>
 
 #include <cstdint>
 #include <cstdio>
@@ -28,11 +32,13 @@ std::FILE* DevNull() {
   return f;
 }
 
+/// A scratch directory of this process under $TMPDIR (run_fuzz.sh points it into its work directory).
 const std::string& Dir() {
   static const std::string d = [] {
-    std::string p = "/tmp/fuzz_flight_log_" + std::to_string(::getpid());
-    std::string cmd = "mkdir -p " + p;
-    Require(std::system(cmd.c_str()) == 0);
+    const char* tmp = std::getenv("TMPDIR");
+    std::string p = std::string(tmp != nullptr && *tmp != '\0' ? tmp : "/tmp") + "/fuzz_flight_log_" +
+                    std::to_string(::getpid());
+    Require(::mkdir(p.c_str(), 0755) == 0 || errno == EEXIST);
     return p;
   }();
   return d;

@@ -78,7 +78,8 @@ for t in "${targets[@]}"; do
   limit=(-max_total_time="$secs")
   [[ -n "$n" ]] && limit=(-runs="$n" -seed=1 -max_total_time="$secs")
   echo "fuzz: $t: ${n:+$n runs from seed 1, }at most ${secs} s"
-  if ! "$work/build/$t" "${limit[@]}" ${limit_extra[@]+"${limit_extra[@]}"} -max_len="$max_len" -rss_limit_mb=2048 -timeout=10 \
+  mkdir -p "$work/tmp"
+  if ! TMPDIR="$work/tmp" "$work/build/$t" "${limit[@]}" ${limit_extra[@]+"${limit_extra[@]}"} -max_len="$max_len" -rss_limit_mb=2048 -timeout=10 \
        -artifact_prefix="$work/artifacts/$t-" -print_final_stats=1 "$corpus" >"$work/$t.log" 2>&1; then
     tail -60 "$work/$t.log"
     echo "fuzz: FAIL $t (reproducer in $work/artifacts)"
