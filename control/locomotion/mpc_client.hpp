@@ -26,8 +26,12 @@ struct MpcOutcomeCounts {
 /// campaign and the push map on the reference machine (README, "Honest time"), and the runs count the solves that
 /// exceeded it (summary.json mpc.latency_exceeded).
 struct MpcLatencyModel {
-  double fixed_ms = 4.0;
-  double per_iteration_ms = 2.0;
+  // Calibrated 2026-12-23 (tools/calibrate_latency.py on 16 obstacle runs, seed 1, one process on the shared 2-core
+  // VM under a parallel build): warm solves cost ~0.7 ms per iteration at the median over a ~1.5 ms base, and their
+  // p99 sits ~4-5 ms above the median (preemption); 8 + 0.9/iteration covers the 1-iteration p99 (5.9 ms) and max
+  // of all 15-iteration solves (15.7 ms); inertia corrections (extra factorizations) add a full KKT solve each.
+  double fixed_ms = 8.0;
+  double per_iteration_ms = 0.9;
   double per_factorization_ms = 1.0;
   double Ms(const core::MpcSolveWork& w) const noexcept {
     const int extra = w.factorizations > w.iterations ? w.factorizations - w.iterations : 0;
