@@ -1,12 +1,10 @@
 // SPDX-License-Identifier: MIT
 #include "firmware/runtime/mpc_runtime.hpp"
 
-#include <chrono>
 #include <exception>
 
 #include "control/core/status.hpp"
 #include "firmware/alloc_counter/alloc_counter.hpp"
-#include "firmware/runtime/thread_cpu_clock.hpp"
 
 namespace strider::firmware {
 
@@ -25,16 +23,14 @@ void LockstepMpcClient::StartIfFree(double t) noexcept {
   // The solve stands in for the MPC worker thread: its (Ipopt) allocations are not the RT loop's.
   const ScopedAllocPause pause;
   core::Status st = core::Status::kSolverFailure;
-  const auto t0 = std::chrono::steady_clock::now();
-  const double cpu0 = ThreadCpuUs();
+  inline_.Start();
   try {
     st = solver_.Solve(waiting_, &pending_);
   } catch (const std::exception&) {
     st = core::Status::kSolverFailure;
     pending_.seq = 0;
   }
-  inline_us_ += std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
-  inline_cpu_us_ += ThreadCpuUs() - cpu0;
+  (void)inline_.Stop();
   ++solves_;
   last_ms_ = pending_.solve_ms;
   last_iterations_ = pending_.iterations;

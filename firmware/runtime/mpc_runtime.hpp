@@ -14,6 +14,7 @@
 #include "control/mpc/mpc_solver.hpp"
 #include "control/mpc/mpc_worker.hpp"
 #include "control/locomotion/mpc_client.hpp"
+#include "firmware/runtime/thread_cpu_clock.hpp"
 
 namespace strider::firmware {
 
@@ -44,16 +45,8 @@ class LockstepMpcClient final : public locomotion::MpcClient {
   double last_solve_ms() const noexcept override { return last_ms_; }
   int last_iterations() const noexcept override { return last_iterations_; }
   bool solves_inline() const noexcept override { return true; }
-  double TakeInlineUs() noexcept override {
-    const double us = inline_us_;
-    inline_us_ = 0.0;
-    return us;
-  }
-  double TakeInlineCpuUs() noexcept override {
-    const double us = inline_cpu_us_;
-    inline_cpu_us_ = 0.0;
-    return us;
-  }
+  double TakeInlineUs() noexcept override { return inline_.TakeWallUs(); }
+  double TakeInlineCpuUs() noexcept override { return inline_.TakeCpuUs(); }
   locomotion::MpcOutcomeCounts outcomes() const noexcept override { return counts_; }
   /// Modelled latency of the most recent solve [ms].
   double last_latency_ms() const noexcept { return last_latency_ms_; }
@@ -75,7 +68,8 @@ class LockstepMpcClient final : public locomotion::MpcClient {
   double busy_until_ = -1e300;  ///< modelled end of the solve in flight [s]
   std::uint64_t solves_ = 0, failures_ = 0, misses_ = 0;
   locomotion::MpcOutcomeCounts counts_{};
-  double last_ms_ = 0.0, last_latency_ms_ = 0.0, inline_us_ = 0.0, inline_cpu_us_ = 0.0;
+  double last_ms_ = 0.0, last_latency_ms_ = 0.0;
+  InlineSolveTime inline_;
   int last_iterations_ = 0;
   std::vector<LockstepSolveRecord> records_;
 };

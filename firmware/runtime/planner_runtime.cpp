@@ -4,7 +4,6 @@
 #include <chrono>
 
 #include "control/core/status.hpp"
-#include "firmware/runtime/thread_cpu_clock.hpp"
 
 namespace strider::firmware {
 namespace {
@@ -34,10 +33,9 @@ void LockstepPlannerClient::Submit(const locomotion::PlannerRequest& request) no
 void LockstepPlannerClient::StartIfFree(double t) noexcept {
   if (!has_waiting_ || t + 1e-9 < busy_until_) return;
   has_waiting_ = false;
-  const double cpu0 = ThreadCpuUs();
+  inline_.Start();
   const double us = Solve(solver_, waiting_, &pending_);
-  inline_cpu_us_ += ThreadCpuUs() - cpu0;
-  inline_us_ += us;
+  (void)inline_.Stop();
   ++counts_.solves;
   const double modelled_us = latency_.Us(pending_.result);
   if (us > modelled_us) ++counts_.latency_exceeded;

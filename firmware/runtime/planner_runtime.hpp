@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "control/core/triple_buffer.hpp"
+#include "firmware/runtime/thread_cpu_clock.hpp"
 #include "control/locomotion/planner_client.hpp"
 
 namespace strider::firmware {
@@ -40,16 +41,8 @@ class LockstepPlannerClient final : public locomotion::PlannerClient {
   void Submit(const locomotion::PlannerRequest& request) noexcept override;
   const locomotion::PlannerReply& Latest(double t) noexcept override;
   bool solves_inline() const noexcept override { return true; }
-  double TakeInlineUs() noexcept override {
-    const double us = inline_us_;
-    inline_us_ = 0.0;
-    return us;
-  }
-  double TakeInlineCpuUs() noexcept override {
-    const double us = inline_cpu_us_;
-    inline_cpu_us_ = 0.0;
-    return us;
-  }
+  double TakeInlineUs() noexcept override { return inline_.TakeWallUs(); }
+  double TakeInlineCpuUs() noexcept override { return inline_.TakeCpuUs(); }
   locomotion::PlannerCounts counts() const noexcept override { return counts_; }
   /// The first `capacity` solves (reserved at construction).
   const std::vector<LockstepPlanRecord>& records() const noexcept { return records_; }
@@ -64,7 +57,7 @@ class LockstepPlannerClient final : public locomotion::PlannerClient {
   locomotion::PlannerReply pending_{}, current_{};
   bool has_pending_ = false;
   double busy_until_ = -1e300;  ///< modelled end of the solve in flight [s]
-  double inline_us_ = 0.0, inline_cpu_us_ = 0.0;
+  InlineSolveTime inline_;
   locomotion::PlannerCounts counts_{};
   std::vector<LockstepPlanRecord> records_;
 };
