@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 // strider-sim: the full controller against the in-process ODE HAL; runs a scenario and writes summary.json, the
 // per-tick log and the footstep table to --out.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -26,6 +27,7 @@
 #include "firmware/runtime/log_flags.hpp"
 #include "firmware/runtime/log_sink.hpp"
 #include "firmware/runtime/mpc_runtime.hpp"
+#include "firmware/runtime/planner_request_text.hpp"
 #include "firmware/runtime/startup.hpp"
 #include "firmware/loaders/params.hpp"
 #include "firmware/runtime/rt_loop.hpp"
@@ -174,6 +176,24 @@ void WriteSolveTables(const std::string& out, const ControllerStack& stack) {
   }
 }
 
+/// Lockstep: the captured planner requests with the longest modelled latency, hardest first, as YAML documents
+/// (BM_FootstepPlanHard's fixtures, tests/bench/fixtures/README.md).
+void WritePlannerRequests(const std::string& path, const ControllerStack& stack, const std::string& origin) {
+  const LockstepPlannerClient* p = stack.planner_runtime().lockstep();
+  if (p == nullptr) throw core::ConfigError("--dump-planner-requests: lockstep only (not with --realtime)");
+  std::vector<const CapturedPlannerRequest*> v;
+  for (int i = 0; i < p->num_captured(); ++i) v.push_back(&p->captured()[static_cast<std::size_t>(i)]);
+  std::stable_sort(v.begin(), v.end(), [](const auto* a, const auto* b) { return a->modelled_us > b->modelled_us; });
+  std::ofstream o(path);
+  if (!o) throw core::ConfigError("--dump-planner-requests: cannot create '" + path + "'");
+  for (std::size_t k = 0; k < v.size(); ++k) {
+    const PlannerRequestSolveInfo info{v[k]->iterations, v[k]->inner_iterations, v[k]->modelled_us, v[k]->wall_us,
+                                       v[k]->safe};
+    o << "---\n"
+      << PlannerRequestToText(v[k]->request, &info, origin + ", rank " + std::to_string(k + 1) + " by modelled latency");
+  }
+}
+
 void WriteFootsteps(const std::string& path, const locomotion::Controller& c) {
   std::ofstream o(path);
   o << "kind,index,foot,x,y,z,yaw,t_touchdown,t_liftoff\n";
@@ -220,6 +240,8 @@ int Main(int argc, char** argv) {
   cli.AddString("--campaign-merge", "DIR...",
                 "merge shard output directories (--campaign --shard) into --out DIR, as one unsharded campaign");
   cli.AddSwitch("--quiet", "print only errors");
+  cli.AddString("--dump-planner-requests", "FILE",
+                "lockstep: write the 8 planner requests with the longest modelled latency (YAML, hardest first)");
   for (int i = 1; i < argc; ++i)  // a variable number of directories: parsed by the merge itself
     if (std::string(argv[i]) == "--campaign-merge") return CampaignMergeMain(argc, argv);
   if (!cli.Parse(argc, argv, VersionText("strider-sim"))) return 0;
@@ -255,6 +277,8 @@ int Main(int argc, char** argv) {
   // Controller, MPC, loop. Lockstep: the MPC is solved synchronously at its snapshot instants (MpcRuntime). Real
   // time: the MPC worker thread, the log worker thread, and the loop on a SCHED_FIFO thread when granted.
   const bool realtime = cli.on("--realtime");
+  if (realtime && cli.given("--dump-planner-requests"))
+    throw UsageError{"strider-sim: --dump-planner-requests is lockstep only (not with --realtime)"};
   StackOptions so;
   so.threaded_mpc = realtime;
   so.lockstep = !realtime;
@@ -367,6 +391,10 @@ int Main(int argc, char** argv) {
   }
   WriteFootsteps(out + "/footsteps.csv", controller);
   WriteSolveTables(out, stack);
+  if (cli.given("--dump-planner-requests"))
+    WritePlannerRequests(cli.str("--dump-planner-requests"), stack,
+                         "strider-sim --scenario " + cli.str("--scenario") + " --seed " +
+                             std::to_string(cli.integer("--seed")));
   {
     std::ofstream o(out + "/obstacles.csv");
     o << "index,shape,size_x,size_y,size_z\n";

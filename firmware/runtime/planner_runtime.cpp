@@ -45,6 +45,18 @@ void LockstepPlannerClient::StartIfFree(double t) noexcept {
   if (records_.size() < records_.capacity())
     records_.push_back({waiting_.t, t, us, modelled_us, pending_.result.iterations, pending_.result.inner_iterations,
                         pending_.result.safe});
+  // Hardest-requests capture: fill, then replace the smallest modelled latency (a copy only when it is beaten).
+  int slot = num_captured_ < kCaptured ? num_captured_++ : -1;
+  if (slot < 0) {
+    int smallest = 0;
+    for (int i = 1; i < kCaptured; ++i)
+      if (captured_[static_cast<std::size_t>(i)].modelled_us < captured_[static_cast<std::size_t>(smallest)].modelled_us)
+        smallest = i;
+    if (modelled_us > captured_[static_cast<std::size_t>(smallest)].modelled_us) slot = smallest;
+  }
+  if (slot >= 0)
+    captured_[static_cast<std::size_t>(slot)] = {waiting_, us, modelled_us, pending_.result.iterations,
+                                                 pending_.result.inner_iterations, pending_.result.safe};
   has_pending_ = true;
 }
 

@@ -7,6 +7,7 @@
 // visible L(work) later (locomotion::PlannerLatencyModel), so the trajectory does not depend on the machine.
 #pragma once
 
+#include <array>
 #include <atomic>
 #include <cstdint>
 #include <optional>
@@ -23,6 +24,14 @@ using PlannerSolver = footstep::FootstepOptimiser<core::kMaxContacts, core::kMax
 /// One lockstep planner solve (strider-sim writes them to planner_solves.csv).
 struct LockstepPlanRecord {
   double t_request = 0.0, t_start = 0.0;  ///< request time, modelled start [s]
+  double wall_us = 0.0, modelled_us = 0.0;
+  int iterations = 0, inner_iterations = 0;
+  bool safe = true;
+};
+
+/// A planner request kept by the lockstep client's hardest-requests capture, with what its solve did.
+struct CapturedPlannerRequest {
+  locomotion::PlannerRequest request{};
   double wall_us = 0.0, modelled_us = 0.0;
   int iterations = 0, inner_iterations = 0;
   bool safe = true;
@@ -53,6 +62,11 @@ class LockstepPlannerClient final : public locomotion::PlannerClient {
   locomotion::PlannerCounts counts() const noexcept override { return counts_; }
   /// The first `capacity` solves (reserved at construction).
   const std::vector<LockstepPlanRecord>& records() const noexcept { return records_; }
+  static constexpr int kCaptured = 8;
+  /// The kCaptured requests of the run with the longest modelled latency (ties: the earlier kept), unordered;
+  /// fixed storage, a new one replaces the smallest (no allocation). strider-sim --dump-planner-requests.
+  const std::array<CapturedPlannerRequest, kCaptured>& captured() const noexcept { return captured_; }
+  int num_captured() const noexcept { return num_captured_; }
 
  private:
   void StartIfFree(double t) noexcept;
@@ -67,6 +81,8 @@ class LockstepPlannerClient final : public locomotion::PlannerClient {
   double inline_us_ = 0.0, inline_cpu_us_ = 0.0;
   locomotion::PlannerCounts counts_{};
   std::vector<LockstepPlanRecord> records_;
+  std::array<CapturedPlannerRequest, kCaptured> captured_{};
+  int num_captured_ = 0;
 };
 
 /// Real time: the planner's own thread (started by the constructor, default scheduling: below the RT loop).
