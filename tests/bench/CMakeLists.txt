@@ -30,9 +30,16 @@ if(TARGET strider::runtime)
   target_link_libraries(strider-bench PRIVATE strider::wbc strider::loaders strider::runtime)
 endif()
 
-# control/footstep: BM_FootstepPlan, BM_FootstepPlanWarm (10/1, 16/8), BM_FootstepPlanCeres (Ceres reference).
+# control/footstep: BM_FootstepPlan, BM_FootstepPlanWarm (10/1, 16/8), BM_FootstepPlanHard (campaign fixtures,
+# fixtures/README.md), and the Ceres pairs at equal accuracy (README.md).
+# Planner-request fixtures: the reader of strider-sim --dump-planner-requests' YAML, and its unit test.
+add_library(strider_planner_fixture STATIC planner_fixture.cpp)
+target_link_libraries(strider_planner_fixture PUBLIC strider::test_support strider::locomotion
+                      PRIVATE strider::warnings)
+strider_add_test(NAME planner_fixture_test SRCS planner_fixture_test.cpp LABELS unit TIMEOUT 60
+  DEPS strider_planner_fixture strider::footstep)
 target_sources(strider-bench PRIVATE footstep_bench.cpp)
-target_link_libraries(strider-bench PRIVATE strider::footstep)
+target_link_libraries(strider-bench PRIVATE strider::footstep strider_planner_fixture)
 if(TARGET Ceres::ceres)
   target_link_libraries(strider-bench PRIVATE Ceres::ceres)
   set_source_files_properties(footstep_bench.cpp PROPERTIES COMPILE_DEFINITIONS STRIDER_FOOTSTEP_BENCH_CERES=1)

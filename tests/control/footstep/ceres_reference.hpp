@@ -102,38 +102,75 @@ inline ceres::Solver::Options CeresOptionsFor(const FootstepConfig& c) {
   return o;
 }
 
+/// The problem of `opt`'s last Solve as a ceres::Problem, built once (parameter blocks, residual blocks, the
+/// fixed contacts held constant); Solve() may be called again and again from positions set by SetPositions(), as a
+/// benchmark's timed loop does. `opt` must outlive it and not solve another problem meanwhile (the cost functors
+/// refer to its config). Not copyable or movable (Ceres holds pointers into x_).
+template <class Optimiser>
+class CeresReferenceProblem {
+ public:
+  static constexpr int kMC = Optimiser::kMaxContacts;
+  using Positions = std::array<Vec2, kMC>;
+
+  explicit CeresReferenceProblem(const Optimiser& opt) : n_(opt.num_contacts()), ff_(opt.first_free()) {
+    const FootstepConfig& c = opt.config();
+    for (int j = 0; j < n_; ++j) {
+      const Vec2 p = opt.initial_guess(j);
+      x_[Idx(j)] = {p.x(), p.y()};
+      problem_.AddParameterBlock(x_[Idx(j)].data(), 2);
+      if (j < ff_) problem_.SetParameterBlockConstant(x_[Idx(j)].data());
+    }
+    for (int j = ff_; j < n_; ++j) {
+      double* pj = x_[Idx(j)].data();
+      double* p1 = x_[Idx(j - 1)].data();
+      double* p2 = x_[Idx(j - 2)].data();
+      problem_.AddResidualBlock(new CeresPrior(c, opt.contact_geom(j)), nullptr, pj);
+      problem_.AddResidualBlock(new CeresRelativeDistance(c, opt.contact_geom(j - 1)), nullptr, p1, pj);
+      for (int o = 0; o < opt.num_obstacles(); ++o)
+        for (int k = 0; k < NumPrimitives(c); ++k)
+          problem_.AddResidualBlock(new CeresCollision(c, static_cast<Primitive>(k), opt.contact_geom(j),
+                                                       opt.contact_geom(j - 1), opt.contact_geom(j - 2),
+                                                       opt.footprint(j, o)),
+                                    nullptr, pj, p1, p2);
+    }
+  }
+  CeresReferenceProblem(const CeresReferenceProblem&) = delete;
+  CeresReferenceProblem& operator=(const CeresReferenceProblem&) = delete;
+
+  /// Sets the free contacts' positions (the fixed ones keep theirs). Allocation-free.
+  template <class P>
+  void SetPositions(const P& p) {
+    for (int j = ff_; j < n_; ++j) x_[Idx(j)] = {p[Idx(j)].x(), p[Idx(j)].y()};
+  }
+  /// Current positions of all contacts (after Solve: Ceres' solution).
+  template <class P>
+  void GetPositions(P* p) const {
+    for (int j = 0; j < n_; ++j) (*p)[Idx(j)] = Vec2(x_[Idx(j)][0], x_[Idx(j)][1]);
+  }
+  void Solve(const ceres::Solver::Options& options, ceres::Solver::Summary* summary) {
+    ceres::Solve(options, &problem_, summary);
+  }
+  ceres::Problem& problem() { return problem_; }
+
+ private:
+  static constexpr std::size_t Idx(int i) { return static_cast<std::size_t>(i); }
+  int n_, ff_;
+  std::array<std::array<double, 2>, kMC> x_{};
+  ceres::Problem problem_;
+};
+
 /// Solves the problem of `opt`'s last Solve with Ceres, starting from positions `p` (all contacts, W; the fixed
-/// ones are held constant), and writes the solution back to `p`.
+/// ones are held constant), and writes the solution back to `p` (the problem is built inside: one-off use).
 template <class Optimiser, class Positions>
 ceres::Solver::Summary SolveWithCeres(const Optimiser& opt, const ceres::Solver::Options& options, Positions* p) {
-  constexpr int MC = Optimiser::kMaxContacts;
-  const FootstepConfig& c = opt.config();
-  const int n = opt.num_contacts(), ff = opt.first_free();
-  std::array<std::array<double, 2>, MC> x{};
-  for (int j = 0; j < n; ++j) x[static_cast<std::size_t>(j)] = {(*p)[static_cast<std::size_t>(j)].x(),
-                                                                (*p)[static_cast<std::size_t>(j)].y()};
-  ceres::Problem problem;
-  for (int j = 0; j < n; ++j) {
-    problem.AddParameterBlock(x[static_cast<std::size_t>(j)].data(), 2);
-    if (j < ff) problem.SetParameterBlockConstant(x[static_cast<std::size_t>(j)].data());
-  }
-  for (int j = ff; j < n; ++j) {
-    double* pj = x[static_cast<std::size_t>(j)].data();
-    double* p1 = x[static_cast<std::size_t>(j - 1)].data();
-    double* p2 = x[static_cast<std::size_t>(j - 2)].data();
-    problem.AddResidualBlock(new CeresPrior(c, opt.contact_geom(j)), nullptr, pj);
-    problem.AddResidualBlock(new CeresRelativeDistance(c, opt.contact_geom(j - 1)), nullptr, p1, pj);
-    for (int o = 0; o < opt.num_obstacles(); ++o)
-      for (int k = 0; k < NumPrimitives(c); ++k)
-        problem.AddResidualBlock(new CeresCollision(c, static_cast<Primitive>(k), opt.contact_geom(j),
-                                                    opt.contact_geom(j - 1), opt.contact_geom(j - 2),
-                                                    opt.footprint(j, o)),
-                                 nullptr, pj, p1, p2);
-  }
+  CeresReferenceProblem<Optimiser> problem(opt);
+  problem.SetPositions(*p);
   ceres::Solver::Summary summary;
-  ceres::Solve(options, &problem, &summary);
-  for (int j = ff; j < n; ++j)
-    (*p)[static_cast<std::size_t>(j)] = Vec2(x[static_cast<std::size_t>(j)][0], x[static_cast<std::size_t>(j)][1]);
+  problem.Solve(options, &summary);
+  std::array<Vec2, Optimiser::kMaxContacts> q{};
+  problem.GetPositions(&q);
+  for (int j = opt.first_free(); j < opt.num_contacts(); ++j)
+    (*p)[static_cast<std::size_t>(j)] = q[static_cast<std::size_t>(j)];
   return summary;
 }
 
