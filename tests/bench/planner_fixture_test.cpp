@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <iterator>
 #include <limits>
 #include <memory>
 #include <string>
@@ -118,25 +119,50 @@ TEST(PlannerFixtureTest, MalformedFixturesAreRejectedWithTheLine) {
   ExpectError(Replace(good, "  seq: 17", "   seq: 17"), ":6: indentation");
 }
 
-TEST(PlannerFixtureTest, EveryStoredFixtureLoadsAndOurPlannerIsSafeOnIt) {
+// Expected cold outcome of our planner on each stored fixture. hard_0..5 are the requests of their runs with the
+// longest modelled latency (fixtures/README.md): each is one where the run's planner (warm, side memory) used all
+// three candidates x 30 iterations and found NO safe plan (solve: safe: 0 in the file) - that is why they are the
+// slowest. Cold, ours agrees: not safe, and it says so (status infeasible or iteration limit, never kOk); the
+// firmware keeps its previous plan then. hard_6 is the hardest request its run did solve safely: cold, safe and kOk.
+// A planner change that alters any of these fails here: update the table and fixtures/README.md.
+struct Expected {
+  const char* file;
+  bool safe;
+};
+constexpr Expected kExpected[] = {{"hard_0.yaml", false}, {"hard_1.yaml", false}, {"hard_2.yaml", false},
+                                  {"hard_3.yaml", false}, {"hard_4.yaml", false}, {"hard_5.yaml", false},
+                                  {"hard_6.yaml", true}};
+
+TEST(PlannerFixtureTest, EveryStoredFixtureLoadsAndOurPlannerGivesItsDocumentedOutcome) {
   const auto paths = HardFixturePaths();
-  ASSERT_GE(paths.size(), 4U) << "tests/bench/fixtures/hard_*.yaml";
+  ASSERT_EQ(paths.size(), std::size(kExpected)) << "tests/bench/fixtures/hard_*.yaml vs the table above";
   using Optimiser = footstep::FootstepOptimiser<core::kMaxContacts, core::kMaxObstacles>;
   auto opt = std::make_unique<Optimiser>();
-  ASSERT_EQ(opt->Init(footstep::FootstepConfig{}), core::Status::kOk);
-  for (const std::string& path : paths) {
-    SCOPED_TRACE(path);
-    const auto fx = LoadPlannerFixtures(path);
+  const footstep::FootstepConfig cfg;
+  ASSERT_EQ(opt->Init(cfg), core::Status::kOk);
+  for (std::size_t k = 0; k < paths.size(); ++k) {
+    SCOPED_TRACE(paths[k]);
+    ASSERT_NE(paths[k].find(kExpected[k].file), std::string::npos);
+    const auto fx = LoadPlannerFixtures(paths[k]);
     ASSERT_EQ(fx.size(), 1U);
     const locomotion::PlannerRequest& rq = fx[0].request;
     EXPECT_GE(rq.obstacles.count, 2);  // the hard scenes: several obstacles
-    opt->Reset();                      // cold, as BM_FootstepPlanHard
+    ASSERT_TRUE(fx[0].has_solve);
+    EXPECT_EQ(fx[0].solve.safe, kExpected[k].safe);  // what the run's planner found
+    opt->Reset();                                     // cold, as BM_FootstepPlanHard
     core::ContactPlan out;
     const footstep::FootstepResult r = opt->Solve(rq.nominal, rq.t, rq.obstacles, &out);
-    EXPECT_TRUE(r.safe) << "clearance " << r.min_clearance_m << " m, status " << core::ToString(r.status);
-    EXPECT_EQ(r.status, core::Status::kOk) << core::ToString(r.status);
-    EXPECT_GE(r.min_clearance_m, footstep::FootstepConfig{}.d_th_m);
+    EXPECT_EQ(r.safe, kExpected[k].safe)
+        << "clearance " << r.min_clearance_m << " m, status " << core::ToString(r.status);
     EXPECT_EQ(out.count, rq.nominal.count);
+    if (kExpected[k].safe) {
+      EXPECT_EQ(r.status, core::Status::kOk) << core::ToString(r.status);
+      EXPECT_GE(r.min_clearance_m, cfg.d_th_m);
+    } else {
+      // Unsafe is reported, never passed off as success.
+      EXPECT_NE(r.status, core::Status::kOk) << core::ToString(r.status);
+      EXPECT_TRUE(r.min_clearance_m < cfg.d_th_m || r.max_bound_violation_m > 1e-9);
+    }
   }
 }
 
