@@ -7,6 +7,7 @@
 // visible L(work) later (locomotion::PlannerLatencyModel), so the trajectory does not depend on the machine.
 #pragma once
 
+#include <array>
 #include <atomic>
 #include <cstdint>
 #include <optional>
@@ -29,6 +30,14 @@ struct LockstepPlanRecord {
   bool safe = true;
 };
 
+/// A planner request kept by the lockstep client's hardest-requests capture, with what its solve did.
+struct CapturedPlannerRequest {
+  locomotion::PlannerRequest request{};
+  double wall_us = 0.0, modelled_us = 0.0;
+  int iterations = 0, inner_iterations = 0;
+  bool safe = true;
+};
+
 /// Lockstep stand-in for the planner thread (deterministic, no kinder than it). The solve runs in the caller's
 /// thread: lockstep only.
 class LockstepPlannerClient final : public locomotion::PlannerClient {
@@ -46,6 +55,11 @@ class LockstepPlannerClient final : public locomotion::PlannerClient {
   locomotion::PlannerCounts counts() const noexcept override { return counts_; }
   /// The first `capacity` solves (reserved at construction).
   const std::vector<LockstepPlanRecord>& records() const noexcept { return records_; }
+  static constexpr int kCaptured = 8;
+  /// The kCaptured requests of the run with the longest modelled latency (ties: the earlier kept), unordered;
+  /// fixed storage, a new one replaces the smallest (no allocation). strider-sim --dump-planner-requests.
+  const std::array<CapturedPlannerRequest, kCaptured>& captured() const noexcept { return captured_; }
+  int num_captured() const noexcept { return num_captured_; }
 
  private:
   void StartIfFree(double t) noexcept;
@@ -60,6 +74,8 @@ class LockstepPlannerClient final : public locomotion::PlannerClient {
   InlineSolveTime inline_;
   locomotion::PlannerCounts counts_{};
   std::vector<LockstepPlanRecord> records_;
+  std::array<CapturedPlannerRequest, kCaptured> captured_{};
+  int num_captured_ = 0;
 };
 
 /// Real time: the planner's own thread (started by the constructor, default scheduling: below the RT loop).
