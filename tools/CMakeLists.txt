@@ -9,3 +9,6 @@ add_subdirectory(ctl)
 
 # ---- [logs]: strider-log, the flight log reader (tools/log) ----
 add_subdirectory(log)
+
+# ---- [viewer]: strider-view --live's bridge from the LCM telemetry to the viewer (tools/viewer/bridge) ----
+add_subdirectory(viewer/bridge)
