@@ -29,3 +29,15 @@ if(STRIDER_WITH_ODE)
                        FIXTURES_REQUIRED viewer_data LABELS "viewer" TIMEOUT 60)
   set_tests_properties(viewer_browser_test PROPERTIES FIXTURES_REQUIRED viewer_data LABELS "viewer" TIMEOUT 180)
 endif()
+
+# Live mode: ops_fake_robot's telemetry over UDP multicast in a network namespace, through strider-view-bridge and
+# strider-view --live into the page (chromium) and a WebSocket client; live_inject plays forged, replayed and
+# malformed messages into the same link.
+strider_add_executable(NAME live_inject SRCS live_inject.cpp DEPS strider::hal_lcm_protocol strider::loaders
+                       ${LCM_LIBRARY})
+add_test(NAME viewer_live_test
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/live_test.py --source ${PROJECT_SOURCE_DIR}
+                 --bridge $<TARGET_FILE:strider-view-bridge> --robot $<TARGET_FILE:ops_fake_robot>
+                 --inject $<TARGET_FILE:live_inject> --ctl $<TARGET_FILE:strider-ctl> --node ${STRIDER_NODE}
+                 --work ${CMAKE_CURRENT_BINARY_DIR}/live)
+set_tests_properties(viewer_live_test PROPERTIES LABELS "viewer" TIMEOUT 60 SKIP_RETURN_CODE 77)

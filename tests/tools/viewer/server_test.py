@@ -162,8 +162,9 @@ class BadInputTest(unittest.TestCase):
         self.assertIn("is neither a run directory", r.stderr)
 
     def test_bad_flags(self):
-        cases = [(["/no/such/dir"], "is not a directory"), ([], "give one of DIR or --live-replay"),
-                 (["--live"], "LCM state telemetry ([ops]), which is not built yet"),
+        cases = [(["/no/such/dir"], "is not a directory"), ([], "give one of DIR, --live-replay RUN_DIR or --live"),
+                 (["--live"], "--live needs --key-file FILE"),
+                 (["--live", "--key-file", "/no/such.key"], "--key-file /no/such.key: no such file"),
                  ([DATA, "--port", "70000"], "--port must be an integer in [0, 65535]"),
                  ([DATA, "--rate-hz", "0"], "--rate-hz must be in (0, 1000]"),
                  ([DATA, "--frobnicate"], "unknown option '--frobnicate'"),
