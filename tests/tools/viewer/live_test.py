@@ -179,6 +179,14 @@ def inside(a):
         check(ob.get("accepted", 0) >= 10 and ob.get("rejected", {}).get("bad_mac", 0) >= 10,
               "obstacle sets: %s accepted, bad_mac %s" % (ob.get("accepted"), ob.get("rejected", {}).get("bad_mac")))
         goal.wait(timeout=20)
+        if a.node:  # the page itself in chromium: live frames at the robot's pose, the link box, no errors
+            t_b = time.monotonic()
+            r = subprocess.run([a.node, os.path.join(a.source, "tests/tools/viewer/live_browser_check.mjs"), a.source,
+                                "http://127.0.0.1:%d/" % port, "0.5", os.path.join(a.work, "live.png")],
+                               capture_output=True, text=True, timeout=40)
+            print(r.stdout.strip())
+            check(r.returncode == 0, "live page in chromium (%.1f s)%s" % (time.monotonic() - t_b,
+                                                                          "" if r.returncode == 0 else r.stderr[-300:]))
 
         # Bad telemetry: malformed, replayed, non-finite.
         for what in ("garbage_state", "replay_state", "nonfinite_state"):

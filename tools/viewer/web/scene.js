@@ -196,18 +196,23 @@ export class StriderScene {
   Update(frame, velocities) {
     this.robot.Set(frame.base, frame.q);
     const showFeet = frame.q === null;
-    frame.feet.forEach((p, i) => {
-      const f = this.feet[i];
-      f.visible = showFeet;
+    // Live telemetry has no feet, CoM or forces (null): those are hidden, not drawn at a made-up place.
+    this.feet.forEach((f, i) => {
+      const p = frame.feet && frame.feet[i];
+      f.visible = showFeet && !!p;
+      if (!p) return;
       f.position.set(p[0], p[1], p[2] + FOOT.z / 2);
       f.rotation.set(0, 0, frame.base[5]);
     });
     for (const m of this.actual) m.visible = m.userData.t <= frame.t;
-    this.com.position.fromArray(frame.com);
-    this.comRef.position.fromArray(frame.com_ref);
+    this.com.visible = !!frame.com;
+    this.comRef.visible = !!frame.com_ref;
+    if (frame.com) this.com.position.fromArray(frame.com);
+    if (frame.com_ref) this.comRef.position.fromArray(frame.com_ref);
+    if (frame.live) this.UpdateLive(frame.live);
     frame.fz.forEach((fz, i) => {
       const a = this.arrows[i];
-      a.visible = fz !== null && fz > 5;
+      a.visible = fz !== null && fz > 5 && !!frame.feet;
       if (a.visible) {
         a.position.fromArray(frame.feet[i]);
         a.setLength(Math.max(0.08, FORCE_ARROW_M * fz / WEIGHT_N), 0.06, 0.04);
@@ -230,6 +235,35 @@ export class StriderScene {
         pred.computeLineDistances();
       }
     });
+  }
+
+  /// Live: the robot's next footsteps and the verified obstacle sets (shapes can change from set to set).
+  UpdateLive(live) {
+    const stepsKey = JSON.stringify(live.footsteps);
+    if (stepsKey !== this.liveStepsKey) {
+      this.liveStepsKey = stepsKey;
+      for (const m of this.liveSteps || []) { this.Layer('planned').remove(m); m.geometry.dispose(); }
+      this.livePlanMat = this.livePlanMat || [Lambert(0x2f6fd0, { transparent: true, opacity: 0.45 }),
+        Lambert(0xd0452f, { transparent: true, opacity: 0.45 })];
+      this.liveSteps = live.footsteps.map((s) => Footprint(s, this.livePlanMat[s.foot], false));
+      for (const m of this.liveSteps) this.Layer('planned').add(m);
+    }
+    this.liveObstacleMat = this.liveObstacleMat || Lambert(0xe8902a);
+    this.liveObstacles = this.liveObstacles || [];
+    live.obstacles_shown.forEach((o, i) => {
+      const key = o.shape + o.size.join(',');
+      let m = this.liveObstacles[i];
+      if (!m || m.userData.key !== key) {
+        if (m) { this.Layer('obstacles').remove(m); m.geometry.dispose(); }
+        m = ObstacleMesh(o, this.liveObstacleMat);
+        m.userData.key = key;
+        this.Layer('obstacles').add(m);
+        this.liveObstacles[i] = m;
+      }
+      m.visible = true;
+      m.position.fromArray(o.position);
+    });
+    for (let i = live.obstacles_shown.length; i < this.liveObstacles.length; ++i) this.liveObstacles[i].visible = false;
   }
 
   Resize(w, h) {

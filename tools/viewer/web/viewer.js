@@ -10,7 +10,7 @@ const LAYERS = [['robot', 'robot'], ['nominal', 'nominal steps'], ['planned', 'p
   ['com', 'CoM + ref'], ['forces', 'forces'], ['obstacles', 'obstacles'], ['prediction', 'prediction']];
 const LIVE_BUFFER_S = 20;     // frames kept for the plots of a live stream
 const VELOCITY_WINDOW_S = 0.1;  // obstacle velocity for the predicted path: backward difference over this
-const MODE_NAMES = ['init', 'damping', 'stand', 'walk'];
+const MODE_NAMES = ['init', 'damping', 'stand', 'walk', 'stopping'];
 
 // The page's state for the tests and for people poking at it from the console.
 const api = window.strider = { ready: false, kind: null };
@@ -208,11 +208,26 @@ class RunView {
         `   CoM−ref ${Fmt(f.com_error === null ? null : f.com_error * 100, 1)} cm`,
     ];
     if (f.obstacle_count > 0) lines.push(`clearance ${Fmt(f.clearance)} m   planner ${Fmt(f.planner_clearance)} m`);
+    if (f.live) {
+      const l = f.live;
+      lines[1] = `v ${Fmt(l.velocity[0], 2)} ${Fmt(l.velocity[1], 2)} m/s   tick ${Fmt(f.tick_us, 0)} µs` +
+        `   MPC ${l.mpc_iterations} it, ${l.mpc_failures} failed`;
+      if (l.goal_active || l.goal_reached) {
+        lines.push(`goal ${Fmt(l.goal[0], 2)} ${Fmt(l.goal[1], 2)} ${Fmt(l.goal[2], 2)}  ` +
+          (l.goal_reached ? 'reached' : `${Fmt(l.goal_distance, 2)} m to go`));
+      }
+      lines.push(`heartbeat ${l.heartbeat_age < 0 ? '–' : Fmt(l.heartbeat_age, 2) + ' s'}   key ${l.key_loaded ? 'yes' : 'NO'}` +
+        `   robot rejected ${l.commands_rejected} cmd, ${l.obstacles_rejected} obst`);
+      lines.push(`obstacles: robot sees ${f.obstacle_count} (${['none yet', 'fresh', 'STALE'][l.obstacle_freshness]})` +
+        `, ${l.obstacles_shown.length} verified sets drawn`);
+      if (f.faults) lines[0] += `  first fault ${l.first_fault}`;
+    }
     $('hud').textContent = lines.join('\n');
     for (const p of this.plots || []) p.Cursor(f.t);
     this.Render();
     api.index = i;
     api.t = f.t;
+    if (this.live) api.liveBase = f.base;
   }
 
   Play() {
@@ -289,6 +304,8 @@ function OpenLive() {
   let socket = null;
   let state = 'connecting';
   let drawPending = false;
+  let link = null;  // the newest link status from the server (robot live mode: the bridge's counters)
+  const startedAt = performance.now();
   const box = $('health');
   box.hidden = false;
   const connect = () => {
@@ -299,6 +316,7 @@ function OpenLive() {
     socket.onmessage = (ev) => {
       let m;
       try { m = JSON.parse(ev.data); } catch (e) { ShowError('live: a message that is not JSON'); return; }
+      if (m.type === 'link') { link = m.link; api.link = link; return; }
       if (m.type === 'header') {
         health.Reconnected();
         if (!view) view = new RunView(m.header, [], true);
@@ -322,8 +340,26 @@ function OpenLive() {
     const s = health.State(performance.now());
     const age = s.age_ms === null ? '–' : (s.age_ms / 1000).toFixed(2) + ' s';
     box.className = state !== 'open' ? 'down' : s.age_ms === null || s.age_ms > 500 ? 'stale' : 'ok';
-    box.textContent = `link ${state}\nrate ${s.rate_hz.toFixed(1)} frames/s\nlast frame ${age} ago\n` +
+    let text = `link ${state}\nrate ${s.rate_hz.toFixed(1)} frames/s\nlast frame ${age} ago\n` +
       `received ${s.received}  dropped ${s.dropped}\nout of order ${s.out_of_order}`;
+    if (link) {  // the robot's telemetry as the bridge sees it
+      const rej = (c) => Object.entries(c.rejected).map(([k, v]) => `${k} ${v}`).join(', ') || 'none';
+      if (link.bridge === 'died') {
+        text += `\nBRIDGE DIED (exit ${link.bridge_rc}): ${link.bridge_message}\nrestarting in ${link.restart_in_s} s`;
+        box.className = 'down';
+      } else if (link.state) {
+        const noTm = link.age_s < 0 ? (performance.now() - startedAt) / 1000 : link.age_s;
+        if (link.age_s < 0 || link.age_s > 1) {
+          text += `\nno telemetry for ${noTm.toFixed(0)} s (still listening)`;
+          box.className = 'stale';
+        }
+        text += `\nrobot telemetry ${link.rate_hz.toFixed(0)} Hz, ${link.state.accepted} shown` +
+          `\n  lost ${link.state.lost}  out of order ${link.state.out_of_order}  restarts ${link.state.restarts}` +
+          `\nrejected telemetry: ${rej(link.state)}\nrejected obstacle sets: ${rej(link.obstacles)}` +
+          `\nrejected events: ${rej(link.events)}`;
+      }
+    }
+    box.textContent = text;
     api.health = { state, ...s };
     if (view) view.RefreshPlots();
     if (view && !api.ready && view.frames.length) api.ready = true;
