@@ -6,7 +6,8 @@
       obstacles.csv, scenario.yaml                       -> LoadRun() -> replay {header..., "frames": [frame...]}
   campaign directory (strider-sim --campaign --out): campaign.json, runs/<i>/   -> LoadCampaign() -> run table
 
-All run loading is here: when the binary flight log lands, only this module changes (ReadRunLog). The frame it
+All run loading is here. log.csv gives the per-tick state; the run's binary flight log (*.sfl, read with
+tools/log/strider_log.py) gives the measured joint positions and every obstacle (ReadFlightLog). The frame it
 builds is the same object the live stream sends (live_sources.py), so the page draws both with one code path.
 usage: tools/viewer/run_loader.py DIR [--rate-hz HZ]   (prints the replay or campaign JSON)"""
 import csv
@@ -32,6 +33,20 @@ NOMINAL_POSTURE = {
 # prediction_horizon_s, not a logged value): the page draws each obstacle's predicted path over it.
 PREDICTION_HORIZON_S = 3.0
 MODES = ["init", "damping", "stand", "walk"]
+# The flight log's joint columns, in their order: the 25 actuated joints, core::kJointNames[core::kActuatedJoint[i]]
+# (control/core/robot_dims.hpp; firmware/runtime/flight_recorder.cpp writes them as the header's "labels joint").
+LOG_JOINTS = ("l_hip_ie", "l_hip_aa", "l_hip_fe", "l_knee_fe_jd", "l_ankle_fe", "l_ankle_ie",
+              "r_hip_ie", "r_hip_aa", "r_hip_fe", "r_knee_fe_jd", "r_ankle_fe", "r_ankle_ie",
+              "l_shoulder_fe", "l_shoulder_aa", "l_shoulder_ie", "l_elbow_fe", "l_wrist_ps", "l_wrist_pitch",
+              "r_shoulder_fe", "r_shoulder_aa", "r_shoulder_ie", "r_elbow_fe", "r_wrist_ps", "r_wrist_pitch",
+              "neck_pitch")
+# The URDF joints each log column drives. The rolling knee: the log has one coordinate per knee (theta, labelled
+# knee_fe_jd; control/model/knee_coupling.hpp: theta = q_jd = q_jp) and the URDF two hinges moving 1:1: both get it.
+LOG_TO_URDF = {n: (n,) for n in LOG_JOINTS}
+LOG_TO_URDF["l_knee_fe_jd"] = ("l_knee_fe_jp", "l_knee_fe_jd")
+LOG_TO_URDF["r_knee_fe_jd"] = ("r_knee_fe_jp", "r_knee_fe_jd")
+LOG_DIR = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "log")  # strider_log.py
+Q_UNIT = 1e-3  # frame "q" is in mrad (integers): 1 mrad is 0.4 mm at the foot, and ints keep the JSON small
 DEFAULT_RATE_HZ = 100.0
 MAX_RATE_HZ = 1000.0
 
@@ -157,6 +172,113 @@ def ReadRunLog(run_dir):
     return ticks
 
 
+def _strider_log():
+    if LOG_DIR not in sys.path:
+        sys.path.insert(0, LOG_DIR)
+    import strider_log  # noqa: E402 (tools/log/strider_log.py: the one reader of the format)
+    return strider_log
+
+
+def ReadFlightLog(run_dir, cycles, window):
+    """Joint positions and obstacle centres per frame from the run's flight log (*.sfl in run_dir), for frames
+    starting at the given control cycles, each covering `window` cycles (the first record inside the window).
+    Returns {"labels": [log joint names], "q": [per frame: [rad or None per joint] or None], "obstacles": [per frame:
+    [[x y z]...] or None], "obstacle_source": str, "shapes": {index: (shape, size)}, "notes": [...]}, or None when
+    the directory holds no flight log. A damaged log gives what reads and says what did not; it never raises."""
+    try:
+        names = sorted(n for n in os.listdir(run_dir) if n.endswith(".sfl"))
+    except OSError:
+        return None
+    if not names:
+        return None
+    out = {"files": names, "labels": list(LOG_JOINTS), "q": None, "obstacles": None, "obstacle_source": None,
+           "shapes": {}, "notes": []}
+    try:
+        import numpy as np
+        sl = _strider_log()
+        run = sl.open_run(run_dir)
+    except Exception as e:  # ImportError (no numpy), FormatError, OSError: all mean "nominal posture"
+        out["notes"].append("flight log unreadable (%s: %s)" % (type(e).__name__, e))
+        return out
+    for f in run.files:
+        damage = []
+        if f.bad_blocks:
+            damage.append("%d bad block(s)" % f.bad_blocks)
+        if f.torn_tail_bytes:
+            damage.append("torn tail of %d B" % f.torn_tail_bytes)
+        if f.resyncs:
+            damage.append("%d resync(s)" % f.resyncs)
+        if damage:
+            out["notes"].append("%s: %s skipped" % (os.path.basename(f.path), ", ".join(damage)))
+    unread = len(run.log_files) + len(run.full_files) - len(run.files)
+    if unread:
+        out["notes"].append("%d .sfl file(s) without a readable header" % unread)
+    cycles = np.asarray(cycles, dtype=np.uint64)
+
+    def pick(rec_cycles):  # index of the first record in each frame's window, or -1
+        if len(rec_cycles) == 0:
+            return np.full(len(cycles), -1)
+        i = np.searchsorted(rec_cycles, cycles, side="left")
+        ok = i < len(rec_cycles)
+        ii = np.minimum(i, len(rec_cycles) - 1)
+        ok &= rec_cycles[ii] < cycles + np.uint64(window)
+        return np.where(ok, ii, -1)
+
+    try:
+        labels = run.labels.get("joint") or list(LOG_JOINTS)
+        if tuple(labels) != LOG_JOINTS:
+            out["notes"].append("the log's joint labels differ from firmware's order (mapped by name)")
+        unknown = [n for n in labels if n not in LOG_TO_URDF]
+        if unknown:
+            out["notes"].append("log joints not in the model, not drawn: %s" % " ".join(unknown))
+        out["labels"] = labels
+        j = run.stream("joints")
+        if len(j):
+            raw = j.rec["q"]  # fixed point; INT32_MIN: not finite
+            q = raw.astype(np.float64) * j.fields["q"].scale
+            bad = raw == np.iinfo(np.int32).min
+            ix = pick(j.rec["cycle"])
+            out["q"] = [None if k < 0 else [None if b else float(v) for v, b in zip(q[k], bad[k])] for k in ix]
+            missing = int((ix < 0).sum())
+            if missing:
+                out["notes"].append("%d of %d frames have no joint record (drawn at the nominal posture)"
+                                    % (missing, len(ix)))
+        else:
+            out["notes"].append("the flight log has no joint records")
+    except Exception as e:  # a log that parses but whose joints stream does not: keep the rest
+        out["q"] = None
+        out["notes"].append("joint positions unreadable (%s: %s)" % (type(e).__name__, e))
+    try:
+        tr = run.stream("truth") if "truth" in run.schema.streams else None
+        if tr is not None and len(tr) and "obstacles" in tr:
+            ix = pick(tr.rec["cycle"])
+            n_max = sum(1 for k in range(64) if ("o%d_x" % k) in tr.fields)
+            cnt = np.minimum(tr["obstacles"].astype(int), n_max)
+            c = [np.stack([tr["o%d_%s" % (k, a)] for a in "xyz"], 1) for k in range(n_max)]
+            out["obstacles"] = [None if k < 0 else [c[i][k].tolist() for i in range(cnt[k])] for k in ix]
+            out["obstacle_source"] = "ground truth"
+        ob = run.stream("obstacles")
+        if len(ob):
+            cnt, sh = ob["count"].astype(int), ob["shape"]
+            for k in range(len(ob)):  # shapes and sizes of every obstacle the controller was given
+                for i in range(min(cnt[k], sh.shape[1])):
+                    if i not in out["shapes"]:
+                        out["shapes"][i] = (int(sh[k, i]), [float(ob[a][k, i]) for a in ("sx", "sy", "sz")])
+                if len(out["shapes"]) >= sh.shape[1]:
+                    break
+            if out["obstacles"] is None:  # the robot: what the controller was given (last record at or before)
+                oc = ob.rec["cycle"]
+                i = np.searchsorted(oc, cycles, side="right") - 1
+                out["obstacles"] = [None if k < 0 else
+                                    [[float(ob[a][k, m]) for a in ("px", "py", "pz")] for m in range(cnt[k])]
+                                    for k in i]
+                out["obstacle_source"] = "the controller's obstacles"
+    except Exception as e:
+        out["obstacles"] = None
+        out["notes"].append("obstacles unreadable (%s: %s)" % (type(e).__name__, e))
+    return out
+
+
 def _r(x, nd=4):
     return round(x, nd) if math.isfinite(x) else None
 
@@ -169,16 +291,18 @@ def _has_truth(ticks):
     return any(t["true_z"] != 0.0 for t in ticks)
 
 
-def MakeFrame(window, truth):
+def MakeFrame(window, truth, q=None, obstacles=None):
     """One frame (the schema shared with the live stream) from the ticks of its window: the state at the first
-    tick, tick/WBC times as the maximum over the window, every MPC and planner solve of the window as an event."""
+    tick, tick/WBC times as the maximum over the window, every MPC and planner solve of the window as an event.
+    q: the flight log's joint positions [rad] (header q_joints order) or None; obstacles: every obstacle centre
+    from the flight log, or None (then the two of log.csv)."""
     t = window[0]
     base_keys = ["true_x", "true_y", "true_z"] if truth else ["est_x", "est_y", "est_z"]
     lf = ["true_lfoot_x", "true_lfoot_y", "true_lfoot_z"] if truth else ["lfoot_x", "lfoot_y", "lfoot_z"]
     rf = ["true_rfoot_x", "true_rfoot_y", "true_rfoot_z"] if truth else ["rfoot_x", "rfoot_y", "rfoot_z"]
     com = _v(t, ["true_com_x", "true_com_y", "true_com_z"] if truth else ["com_x", "com_y", "com_z"])
     com_ref = _v(t, ["com_ref_x", "com_ref_y", "com_ref_z"])
-    n_obs = int(t["obstacles"])
+    n_obs = int(t["obstacles"]) if obstacles is None else len(obstacles)
     mpc, planner, tick_us, wbc_us = [], [], None, None
     for w in window:
         tm = w["timing"]
@@ -195,14 +319,16 @@ def MakeFrame(window, truth):
     return {
         "t": _r(t["t"]), "cycle": int(t["cycle"]), "mode": int(t["mode"]), "faults": int(t["faults"]),
         "base": _v(t, base_keys) + _v(t, ["roll", "pitch", "yaw"]),
-        "q": None,
+        "q": None if q is None else [None if v is None or not math.isfinite(v) else int(round(v / Q_UNIT))
+                                     for v in q],
         "com": com, "com_ref": com_ref,
         "feet": [_v(t, lf), _v(t, rf)],
         "feet_ref": [_v(t, ["lfoot_ref_x", "lfoot_ref_y", "lfoot_ref_z"]),
                      _v(t, ["rfoot_ref_x", "rfoot_ref_y", "rfoot_ref_z"])],
         "stance": [int(t["stance_l"]), int(t["stance_r"])],
         "fz": [_r(t["fz_l"], 1), _r(t["fz_r"], 1)],
-        "obstacles": [_v(t, ["o%d_x" % i, "o%d_y" % i, "o%d_z" % i]) for i in range(min(n_obs, 2))],
+        "obstacles": ([[_r(v) for v in p] for p in obstacles] if obstacles is not None else
+                      [_v(t, ["o%d_x" % i, "o%d_y" % i, "o%d_z" % i]) for i in range(min(n_obs, 2))]),
         "obstacle_count": n_obs,
         "clearance": _r(t["clearance"]) if truth and n_obs > 0 else None,
         # -1 is the log's "no value" (the planner had no finite clearance to report).
@@ -295,24 +421,48 @@ def Classify(directory):
                     "directory (campaign.json, from strider-sim --campaign --out)" % directory)
 
 
-def Header(run_dir, model, truth, rate_hz, tick_hz, name=None):
-    """Everything of a run but its frames: also the first message of a live stream."""
+def _joint_map(model, labels):
+    """For each model joint (model["joint_names"] order), the index of the frame "q" entry that drives it, or -1
+    (drawn at the nominal posture)."""
+    m = [-1] * len(model["joint_names"])
+    at = {n: i for i, n in enumerate(model["joint_names"])}
+    for k, name in enumerate(labels):
+        for urdf in LOG_TO_URDF.get(name, ()):
+            if urdf in at:
+                m[at[urdf]] = k
+    return m
+
+
+def Header(run_dir, model, truth, rate_hz, tick_hz, name=None, flight=None):
+    """Everything of a run but its frames: also the first message of a live stream. flight: ReadFlightLog()."""
     summary_path = os.path.join(run_dir, "summary.json")
     scenario_path = os.path.join(run_dir, "scenario.yaml")
     nominal = [NOMINAL_POSTURE.get(n, 0.0) for n in model["joint_names"]]
     files = sorted(f for f in os.listdir(run_dir) if os.path.isfile(os.path.join(run_dir, f)))
+    notes = flight["notes"] if flight else []
+    if flight is None:
+        joints = "nominal standing posture (no flight log *.sfl in the run directory; log.csv has no joints)"
+    elif flight["q"] is None:
+        joints = "nominal standing posture (flight log without joint positions: %s)" % "; ".join(notes)
+    else:
+        joints = "measured joint positions (flight log %s)" % ", ".join(flight["files"])
+    if flight is not None and flight["obstacles"] is not None:
+        obstacles = "every obstacle (flight log: %s)" % flight["obstacle_source"]
+    else:
+        obstacles = "the first two obstacles (log.csv logs two centres)"
+    labels = flight["labels"] if flight and flight["q"] is not None else []
     return {
         "schema": SCHEMA,
         "kind": "run",
         "name": name or os.path.basename(os.path.abspath(run_dir)),
         "files": files,
         "shown": {
-            "joints": "nominal standing posture (log.csv has no joint positions)",
+            "joints": joints,
             "base": ("ground-truth position (simulation) with the estimated orientation" if truth
                      else "estimated position and orientation"),
             "feet": ("ground-truth soles (simulation); sole yaw = torso yaw (not logged)" if truth
                      else "estimated soles; sole yaw = torso yaw (not logged)"),
-            "obstacles": "the first two obstacles (log.csv logs two centres)",
+            "obstacles": obstacles,
             "planned_footsteps": "the final plan (footsteps.csv); per-tick plans are not logged",
             "prediction": "constant velocity over %.1f s (the planner's default horizon), velocity from the logged "
                           "centres" % PREDICTION_HORIZON_S,
@@ -321,6 +471,12 @@ def Header(run_dir, model, truth, rate_hz, tick_hz, name=None):
         "tick_rate_hz": tick_hz,
         "model": model,
         "nominal_q": nominal,
+        # Frame "q": integers in q_unit rad, in q_joints order (the flight log's); q_map: for each model joint the
+        # q index that drives it (both rolling-knee hinges get the knee's one coordinate), -1 = nominal_q.
+        "q_joints": labels,
+        "q_unit": Q_UNIT,
+        "q_map": _joint_map(model, labels),
+        "log_notes": [n for n in notes if flight["q"] is not None] if flight else [],
         "summary": _read_json(summary_path) if os.path.exists(summary_path) else None,
         "scenario_yaml": _read_text(scenario_path) if os.path.exists(scenario_path) else None,
         "obstacle_shapes": _obstacle_shapes(run_dir),
@@ -341,11 +497,19 @@ def LoadRun(run_dir, model=None, rate_hz=DEFAULT_RATE_HZ, name=None):
     tick_hz = round(1.0 / dt) if dt > 0 else 1000
     every = max(1, int(round(tick_hz / rate_hz)))
     truth = _has_truth(ticks)
-    replay = Header(run_dir, model, truth, tick_hz / every, tick_hz, name)
+    starts = range(0, len(ticks), every)
+    flight = ReadFlightLog(run_dir, [int(ticks[i]["cycle"]) for i in starts], every)
+    replay = Header(run_dir, model, truth, tick_hz / every, tick_hz, name, flight)
+    for i, (shape, size) in sorted((flight or {}).get("shapes", {}).items()):  # obstacles.csv has not these
+        if i not in {o["index"] for o in replay["obstacle_shapes"]} and shape in (0, 1, 2):
+            replay["obstacle_shapes"].append({"index": i, "shape": ("sphere", "cylinder", "box")[shape], "size": size})
     fs = _footsteps(run_dir)
     fs["actual"] = ActualFootsteps(ticks, truth)
     replay["footsteps"] = fs
-    replay["frames"] = [MakeFrame(ticks[i:i + every], truth) for i in range(0, len(ticks), every)]
+    fq = flight["q"] if flight and flight["q"] is not None else [None] * len(starts)
+    fo = flight["obstacles"] if flight and flight["obstacles"] is not None else None
+    replay["frames"] = [MakeFrame(ticks[i:i + every], truth, fq[n], fo[n] if fo is not None else None)
+                        for n, i in enumerate(starts)]
     return replay
 
 

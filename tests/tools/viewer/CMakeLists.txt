@@ -14,13 +14,15 @@ add_test(NAME viewer_link_health_test
 set_tests_properties(viewer_link_health_test PROPERTIES LABELS "viewer" TIMEOUT 30)
 
 if(STRIDER_WITH_ODE)
-  # Two short lockstep runs (obstacle 4 s; a push that makes the robot fall) and a campaign made of them.
+  # Three short lockstep runs (obstacle 4 s; a push that makes the robot fall; three obstacles 1.5 s) and a campaign
+  # made of the first two.
   add_test(NAME viewer_data_setup
            COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/make_test_runs.py
                    $<TARGET_FILE:strider-sim> ${VIEWER_DATA})
   set_tests_properties(viewer_data_setup PROPERTIES FIXTURES_SETUP viewer_data LABELS "viewer" TIMEOUT 120)
   add_test(NAME viewer_loader_test
-           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/loader_test.py ${PROJECT_SOURCE_DIR} ${VIEWER_DATA})
+           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/loader_test.py ${PROJECT_SOURCE_DIR} ${VIEWER_DATA}
+                   $<TARGET_FILE:strider-log>)
   add_test(NAME viewer_server_test
            COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/server_test.py ${PROJECT_SOURCE_DIR} ${VIEWER_DATA})
   add_test(NAME viewer_browser_test

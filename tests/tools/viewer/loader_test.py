@@ -2,18 +2,21 @@
 # SPDX-License-Identifier: MIT
 """tools/viewer/run_loader.py against the runs of make_test_runs.py, each figure cross-checked with the CSV files
 read here on their own (csv.DictReader), and against broken directories made here.
-usage: loader_test.py REPO_ROOT DATA_DIR"""
+The flight-log part compares the joint positions and obstacle centres the loader put in the frames with the C++
+reader's CSV (strider-log csv --stream joints / truth), not with the Python reader the loader uses.
+usage: loader_test.py REPO_ROOT DATA_DIR STRIDER_LOG"""
 import csv
 import json
 import math
 import os
 import re
 import shutil
+import subprocess
 import sys
 import tempfile
 import unittest
 
-ROOT, DATA = sys.argv[1], sys.argv[2]
+ROOT, DATA, STRIDER_LOG = sys.argv[1], sys.argv[2], sys.argv[3]
 sys.path.insert(0, os.path.join(ROOT, "tools", "viewer"))
 import run_loader  # noqa: E402
 
@@ -73,7 +76,6 @@ class RunTest(unittest.TestCase):
                 self.assertAlmostEqual(got, float(row[key]), places=4)
             self.assertAlmostEqual(f["feet"][1][0], float(row["true_rfoot_x"]), places=4)
             self.assertEqual(f["stance"], [int(row["stance_l"]), int(row["stance_r"])])
-            self.assertEqual(f["q"], None)
 
     def test_every_solve_is_an_event_with_its_time(self):
         mpc = [e for f in self.replay["frames"] for e in f["mpc"]]
@@ -103,11 +105,22 @@ class RunTest(unittest.TestCase):
 
     def test_obstacle_shape_and_notes(self):
         self.assertEqual(self.replay["obstacle_shapes"], [{"index": 0, "shape": "sphere", "size": [0.3, 0.0, 0.0]}])
-        self.assertIn("nominal standing posture", self.replay["shown"]["joints"])
+        self.assertIn("measured joint positions (flight log log-000000.sfl)", self.replay["shown"]["joints"])
         f = self.replay["frames"][300]
         self.assertEqual(f["obstacles"], [[float(self.log[3000]["o0_x"]), float(self.log[3000]["o0_y"]),
                                            float(self.log[3000]["o0_z"])]])
         self.assertAlmostEqual(f["clearance"], float(self.log[3000]["clearance"]), places=4)
+
+    def test_no_flight_log_draws_the_nominal_posture_and_says_so(self):
+        with tempfile.TemporaryDirectory() as d:
+            with open(os.path.join(RUN, "log.csv")) as f:
+                lines = f.readlines()[:300]
+            with open(os.path.join(d, "log.csv"), "w") as f:
+                f.writelines(lines)
+            replay = run_loader.LoadRun(d)
+            self.assertRegex(replay["shown"]["joints"], r"^nominal standing posture \(no flight log")
+            self.assertTrue(all(f["q"] is None for f in replay["frames"]))
+            self.assertEqual(replay["log_notes"], [])
 
     def test_json_is_strict(self):  # NaN is not JSON: the page's JSON.parse would refuse it
         json.dumps(self.replay, allow_nan=False)
@@ -152,6 +165,106 @@ class BadInputTest(unittest.TestCase):
     def test_rate_out_of_range(self):
         with self.assertRaisesRegex(run_loader.LoadError, "--rate-hz must be in"):
             run_loader.LoadRun(RUN, rate_hz=0)
+
+
+def CsvOf(run_dir, stream):
+    """strider-log csv RUN --stream STREAM (the C++ reader) as {cycle: row}."""
+    text = subprocess.run([STRIDER_LOG, "csv", run_dir, "--stream", stream], check=True, capture_output=True,
+                          text=True, timeout=30).stdout
+    return {int(r["cycle"]): r for r in csv.DictReader(text.splitlines())}
+
+
+class FlightLogTest(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        cls.replay = run_loader.LoadRun(RUN)
+        cls.joints = CsvOf(RUN, "joints")
+
+    def test_every_urdf_joint_is_driven_and_each_knee_drives_both_hinges(self):
+        h = self.replay
+        self.assertEqual(h["q_joints"], list(run_loader.LOG_JOINTS))
+        names = h["model"]["joint_names"]
+        self.assertEqual(len(h["q_map"]), 27)
+        self.assertNotIn(-1, h["q_map"])  # all 27 URDF joints from the 25 log columns
+        for side in "lr":
+            k = h["q_joints"].index(side + "_knee_fe_jd")
+            self.assertEqual(h["q_map"][names.index(side + "_knee_fe_jp")], k)
+            self.assertEqual(h["q_map"][names.index(side + "_knee_fe_jd")], k)
+        for i, n in enumerate(names):  # every other joint: the log column of the same name
+            if "knee" not in n:
+                self.assertEqual(h["q_joints"][h["q_map"][i]], n)
+
+    def test_joint_positions_are_the_logged_ones_at_every_frame(self):
+        h = self.replay
+        unit = h["q_unit"]
+        moved = 0.0
+        for f in h["frames"]:
+            row = self.joints[f["cycle"]]
+            self.assertEqual(len(f["q"]), 25)
+            for name, v in zip(h["q_joints"], f["q"]):
+                self.assertLessEqual(abs(v * unit - float(row["q_" + name])), 0.5 * unit + 1e-9, (f["t"], name))
+        knee = h["q_joints"].index("l_knee_fe_jd")
+        walk = [f["q"][knee] * unit for f in h["frames"] if f["mode"] == 3]
+        moved = max(walk) - min(walk)
+        self.assertGreater(moved, 0.15)  # the knee bends by more than 0.15 rad while walking
+
+    def test_every_obstacle_from_the_flight_log(self):
+        three = os.path.join(DATA, "three")
+        replay = run_loader.LoadRun(three)
+        truth = CsvOf(three, "truth")
+        self.assertIn("every obstacle", replay["shown"]["obstacles"])
+        self.assertEqual(len(replay["obstacle_shapes"]), 3)
+        for f in replay["frames"][::20] + replay["frames"][-1:]:
+            row = truth[f["cycle"]]
+            self.assertEqual(f["obstacle_count"], 3)
+            self.assertEqual(len(f["obstacles"]), 3)  # log.csv has two
+            for i, p in enumerate(f["obstacles"]):
+                for a, v in zip("xyz", p):
+                    self.assertAlmostEqual(v, float(row["o%d_%s" % (i, a)]), places=4)
+
+    def Damaged(self, damage):
+        """LoadRun of a copy of the run whose log-000000.sfl went through damage(bytes) -> bytes."""
+        d = tempfile.mkdtemp()
+        self.addCleanup(shutil.rmtree, d)
+        for n in os.listdir(RUN):
+            if os.path.isfile(os.path.join(RUN, n)):
+                shutil.copy(os.path.join(RUN, n), d)
+        with open(os.path.join(RUN, "log-000000.sfl"), "rb") as f:
+            data = damage(f.read())
+        with open(os.path.join(d, "log-000000.sfl"), "wb") as f:
+            f.write(data)
+        return run_loader.LoadRun(d)
+
+    def test_torn_log_keeps_what_reads_and_says_so(self):
+        replay = self.Damaged(lambda b: b[:len(b) // 2])
+        self.assertIn("measured joint positions", replay["shown"]["joints"])
+        notes = " ".join(replay["log_notes"])
+        self.assertIn("torn tail", notes)
+        self.assertRegex(notes, r"\d+ of %d frames have no joint record" % len(replay["frames"]))
+        have = [f["q"] is not None for f in replay["frames"]]
+        self.assertTrue(have[0] and not have[-1])
+        self.assertEqual(have, sorted(have, reverse=True))  # a prefix reads
+        for f in replay["frames"][:sum(have)]:
+            self.assertEqual(f["q"][3], round(float(self.joints[f["cycle"]]["q_l_knee_fe_jd"]) / replay["q_unit"]))
+
+    def test_corrupt_block_is_skipped_and_reported(self):
+        def flip(b):
+            b = bytearray(b)
+            for k in range(len(b) // 3, len(b) // 3 + 64):
+                b[k] ^= 0x5A
+            return bytes(b)
+        replay = self.Damaged(flip)
+        notes = " ".join(replay["log_notes"])
+        self.assertRegex(notes, r"bad block|resync")
+        self.assertIsNotNone(replay["frames"][-1]["q"])  # the blocks after the damage read again
+        json.dumps(replay, allow_nan=False)
+
+    def test_garbage_log_falls_back_to_the_nominal_posture(self):
+        replay = self.Damaged(lambda b: b"not a flight log" * 100)
+        self.assertRegex(replay["shown"]["joints"], r"^nominal standing posture \(flight log without joint positions:"
+                         r".*unreadable")
+        self.assertTrue(all(f["q"] is None for f in replay["frames"]))
+        self.assertEqual(len(replay["frames"][0]["obstacles"]), 1)  # log.csv's obstacles instead
 
 
 class CampaignTest(unittest.TestCase):
