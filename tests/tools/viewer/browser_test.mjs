@@ -95,21 +95,47 @@ try {
     const frames = await page.evaluate(() => window.strider.frames);
     Expect(frames === Math.ceil(logRows / 10), `${frames} frames for ${logRows} log rows`);
     const line = await page.locator('#shown-line').textContent();
-    Expect(/nominal standing posture/.test(line), `the notes line does not say the legs are nominal: '${line}'`);
+    Expect(/^legs: measured joint positions \(flight log/.test(line),
+      `the notes line does not say the legs are the flight log's: '${line}'`);
   });
 
-  await Check('run: the model at the nominal posture stands on the logged soles at t = 0 (within 5 mm)', async () => {
-    const d = await page.evaluate(() => {
-      const v = window.strider.view;
-      v.Show(0);
-      const f = v.frames[0];
-      return v.view.robot.footMeshes.map((m, k) => {
-        m.updateWorldMatrix(true, false);
-        const e = m.matrixWorld.elements;  // the sole box's centre is 4.5 mm above the sole
-        return Math.hypot(e[12] - f.feet[k][0], e[13] - f.feet[k][1], e[14] - 0.0045 - f.feet[k][2]);
+  // The page's kinematic tree (URDF joint origins and axes) at the logged joint angles puts each sole box on the
+  // logged (ground-truth) sole: a check of the tree, of the log -> URDF joint map and of the knee driving both
+  // hinges, at every 5th frame of the walk.
+  await Check('run: the model at the logged joint angles stands on the logged soles at every frame (within 5 mm)',
+    async () => {
+      const worst = await page.evaluate(() => {
+        const v = window.strider.view;
+        let w = { d: 0, t: 0 };
+        for (let i = 0; i < v.frames.length; i += 5) {
+          v.Show(i);
+          const f = v.frames[i];
+          v.view.robot.footMeshes.forEach((m, k) => {
+            m.updateWorldMatrix(true, false);
+            const e = m.matrixWorld.elements;  // the sole box's centre is 4.5 mm above the sole
+            const d = Math.hypot(e[12] - f.feet[k][0], e[13] - f.feet[k][1], e[14] - 0.0045 - f.feet[k][2]);
+            if (d > w.d) w = { d, t: f.t, foot: k };
+          });
+        }
+        return w;
       });
+      Expect(worst.d < 0.005, `sole ${worst.foot} is ${(worst.d * 1000).toFixed(1)} mm off at t = ${worst.t}`);
     });
-    Expect(d.length === 2 && d.every((x) => x < 0.005), `foot distances ${d}`);
+
+  await Check('run: the knees are drawn at the logged angle, both hinges, and it changes while walking', async () => {
+    const at = async (t) => {
+      await SeekBySlider(page, t);
+      return page.evaluate(() => {
+        const a = window.strider.jointAngles(), f = window.strider.view.frames[window.strider.index];
+        const h = window.strider.view.header;
+        return { jp: a.l_knee_fe_jp, jd: a.l_knee_fe_jd, logged: f.q[h.q_joints.indexOf('l_knee_fe_jd')] * h.q_unit };
+      });
+    };
+    const a = await at(1.5), b = await at(2.0);  // left swing (knee bent) and left stance
+    for (const k of [a, b]) {
+      Expect(Math.abs(k.jp - k.logged) < 1e-9 && Math.abs(k.jd - k.logged) < 1e-9, `knee ${JSON.stringify(k)}`);
+    }
+    Expect(Math.abs(a.jd - b.jd) > 0.1, `left knee ${a.jd} rad at 1.5 s and ${b.jd} rad at 2.0 s`);
   });
 
   await page.locator('#follow').setChecked(false);  // a still camera from here on
@@ -179,6 +205,23 @@ try {
     Expect(page.problems.length === 0, page.problems.join('; '));
   });
   await page.close();
+
+  // ---- three obstacles (the flight log has them all; log.csv two) -----------------------------------------------
+  const three = await StartServer([path.join(data, 'three')]);
+  servers.push(three);
+  const tpage = await OpenViewer(browser, three.url);
+  await Check('three obstacles: all three drawn, each where the frame puts it', async () => {
+    await tpage.locator('#follow').setChecked(false);
+    await SeekBySlider(tpage, 1.4);
+    Expect(await tpage.evaluate(() => window.strider.obstacleCount()) === 3, 'three obstacles expected');
+    const d = await tpage.evaluate(() => {
+      const v = window.strider.view, f = v.frames[window.strider.index];
+      return v.view.obstacles.map((m, k) => Math.hypot(...f.obstacles[k].map((c, a) => c - m.position.getComponent(a))));
+    });
+    Expect(d.every((x) => x < 1e-6), `obstacle offsets ${d}`);
+    await Shot(tpage, 'three');
+  });
+  await tpage.close();
 
   // ---- a campaign --------------------------------------------------------------------------------------------
   const camp = await StartServer([path.join(data, 'campaign')]);

@@ -27,13 +27,18 @@ function PrimitiveMesh(shape, material) {
   return m;
 }
 
-/// DRACO3 as a tree of groups, one per link, with a rotating group per revolute joint.
+/// DRACO3 as a tree of groups, one per link, with a rotating group per revolute joint: link -> joint origin
+/// (URDF xyz rpy, fixed) -> joint rotation (angle about the URDF axis) -> child link.
+/// qMap: for each model joint the index of the frame's q that drives it (-1: nominal); qUnit: rad per q unit.
 class Robot {
-  constructor(model, nominalQ) {
+  constructor(model, nominalQ, qMap, qUnit) {
     this.root = new THREE.Group();
-    this.joints = [];  // in model.joint_names order: {group, axis}
+    this.joints = [];  // in model.joint_names order: {name, group, axis}
     this.footMeshes = [];
     this.nominalQ = nominalQ;
+    this.qMap = qMap || [];
+    this.qUnit = qUnit || 1;
+    this.angles = nominalQ.slice();  // the angles drawn [rad], model.joint_names order
     const mats = { l: Lambert(0x6f8fc0), r: Lambert(0xc07a6f), c: Lambert(0x9aa3ad) };
     const links = {};
     for (const link of model.links) {
@@ -56,20 +61,28 @@ class Robot {
       origin.add(rot);
       rot.add(links[j.child]);
       links[j.parent].add(origin);
-      byName[j.name] = { group: rot, axis: new THREE.Vector3().fromArray(j.axis).normalize() };
+      byName[j.name] = { name: j.name, group: rot, axis: new THREE.Vector3().fromArray(j.axis).normalize() };
     }
     this.joints = model.joint_names.map((n) => byName[n]);
     this.root.add(links[model.root]);
   }
 
-  /// Base pose [x y z roll pitch yaw] and joint positions (null: the nominal posture, feet drawn apart).
+  /// Base pose [x y z roll pitch yaw] and joint positions (the flight log's, mapped by qMap; null: the nominal
+  /// posture, with the feet drawn apart at the logged soles; a null entry: that joint's nominal angle).
   Set(base, q) {
     this.root.position.set(base[0], base[1], base[2]);
     this.root.rotation.copy(Euler(base.slice(3)));
-    const qq = q || this.nominalQ;
-    this.joints.forEach((j, i) => j.group.quaternion.setFromAxisAngle(j.axis, qq[i]));
-    for (const m of this.footMeshes) m.visible = q !== null;
+    this.joints.forEach((j, i) => {
+      const k = q ? this.qMap[i] : -1;
+      const v = k !== undefined && k >= 0 && q[k] !== null && q[k] !== undefined ? q[k] * this.qUnit : this.nominalQ[i];
+      this.angles[i] = v;
+      j.group.quaternion.setFromAxisAngle(j.axis, v);
+    });
+    for (const m of this.footMeshes) m.visible = !!q;
   }
+
+  /// {joint name: angle drawn [rad]} (for the tests).
+  Angles() { return Object.fromEntries(this.joints.map((j, i) => [j.name, this.angles[i]])); }
 }
 
 function FootBox(material) { return new THREE.Mesh(new THREE.BoxGeometry(FOOT.x, FOOT.y, FOOT.z), material); }
@@ -134,7 +147,7 @@ export class StriderScene {
   /// Builds the static parts from a replay or live header (and the frames when they are known in advance).
   Build(header, frames) {
     this.header = header;
-    this.robot = new Robot(header.model, header.nominal_q);
+    this.robot = new Robot(header.model, header.nominal_q, header.q_map, header.q_unit);
     this.Layer('robot').add(this.robot.root);
     const footMat = [Lambert(0x4f6fa0), Lambert(0xa05a4f)];
     this.feet = [FootBox(footMat[0]), FootBox(footMat[1])];
@@ -178,7 +191,7 @@ export class StriderScene {
     const nObs = Math.max(shapes.length, ...(frames || []).map((f) => f.obstacles.length), 0);
     this.obstacles = [];
     this.predictions = [];
-    for (let i = 0; i < Math.min(nObs, 2); ++i) {
+    for (let i = 0; i < nObs; ++i) {
       const m = ObstacleMesh(shapes[i], obsMat);
       m.visible = false;
       this.Layer('obstacles').add(m);
@@ -195,7 +208,7 @@ export class StriderScene {
   /// Draws one frame; velocities: per obstacle [vx vy vz] for its predicted path, or null.
   Update(frame, velocities) {
     this.robot.Set(frame.base, frame.q);
-    const showFeet = frame.q === null;
+    const showFeet = !frame.q;
     // Live telemetry has no feet, CoM or forces (null): those are hidden, not drawn at a made-up place.
     this.feet.forEach((f, i) => {
       const p = frame.feet && frame.feet[i];

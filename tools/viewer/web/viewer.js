@@ -82,7 +82,9 @@ class RunView {
 
   ShowNotes() {
     const s = this.header.shown;
-    $('shown-line').textContent = `legs: ${s.joints} · base: ${s.base} · ${this.header.frame_rate_hz} frames/s`;
+    const notes = this.header.log_notes || [];  // a damaged flight log: what did not read
+    $('shown-line').textContent = `legs: ${s.joints} · base: ${s.base} · ${this.header.frame_rate_hz} frames/s` +
+      (notes.length ? ` · FLIGHT LOG DAMAGED: ${notes.join('; ')}` : '');
     $('shown').replaceChildren(...Object.entries(s).map(([k, v]) => {
       const li = document.createElement('li');
       li.textContent = `${k.replace('_', ' ')}: ${v}`;
@@ -267,6 +269,7 @@ async function OpenReplay(rel, fromCampaign) {
     seek: (t) => v.Show(v.IndexAt(t)),
     obstacleBox: (k) => v.view.ScreenBox(v.view.obstacles[k]),
     obstacleCount: () => v.view.obstacles.filter((o) => o.visible).length,
+    jointAngles: () => v.view.robot.Angles(),
   });
 }
 
