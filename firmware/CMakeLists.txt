@@ -18,12 +18,13 @@ add_subdirectory(sim)
 
 if(STRIDER_WITH_ODE)
   strider_add_executable(NAME strider-sim SRCS sim_main.cpp
-    DEPS strider::runtime strider::campaign strider::sim_hal strider::hal_posix)
+    DEPS strider::runtime strider::campaign strider::sim_hal strider::hal_posix strider::hal_lcm)
 endif()
 
 # ---- [can] (issue 7): strider-fw, the robot image over SocketCAN; must not link ODE (tests/arch checks it) ----
 strider_add_executable(NAME strider-fw SRCS fw_main.cpp
-  DEPS strider::runtime strider::hal_socketcan strider::hal_udp_obstacles strider::hal_null strider::hal_posix)
+  DEPS strider::runtime strider::hal_socketcan strider::hal_udp_obstacles strider::hal_null strider::hal_posix
+       strider::hal_lcm)
 
 # ---- [rt] (issue 6): strider-jitter, the loop-timing tool (RtLoop + standing controller, null or ODE HAL) ----
 if(STRIDER_WITH_ODE)

@@ -35,7 +35,11 @@
 #include "firmware/loaders/scenario_world.hpp"
 #include "firmware/runtime/timing_stats.hpp"
 #include "firmware/loaders/version.hpp"
+#include "hal/lcm/lcm_comms.hpp"
+#include "hal/lcm/link_mailbox.hpp"
+#include "hal/lcm/protocol.hpp"
 #include "hal/posix/monotonic_clock.hpp"
+#include "hal/scripted_operator_link.hpp"
 #include "sim_hal/sim_hal.hpp"
 #include "sim_hal/world/world.hpp"
 
@@ -174,6 +178,96 @@ void WriteSolveTables(const std::string& out, const ControllerStack& stack) {
   }
 }
 
+/// The operator link of a run: the scenario's `commands:` (scripted, loop time) or LCM (--lcm-url, real time).
+struct OperatorSide {
+  std::unique_ptr<hal::ScriptedOperatorLink> scripted;
+  std::unique_ptr<hal::lcm::LinkMailbox> mailbox;
+  std::unique_ptr<hal::lcm::LcmComms> comms;
+  hal::OperatorLink* link() const {
+    return scripted ? static_cast<hal::OperatorLink*>(scripted.get()) : mailbox.get();
+  }
+};
+
+/// Opens the link the flags and the scenario ask for (none: nullptr link). @throws core::ConfigError naming the
+/// flag, the key file or commands[i]. @rt init-only
+OperatorSide OpenOperatorLink(const Cli& cli, const Scenario& scenario, bool realtime) {
+  OperatorSide o;
+  const bool lcm = cli.given("--lcm-url");
+  if ((cli.given("--key-file") || cli.given("--lcm-log")) && !lcm)
+    throw UsageError{"strider-sim: --key-file and --lcm-log need --lcm-url URL"};
+  if (lcm && !realtime)
+    throw UsageError{"strider-sim: --lcm-url needs --realtime (lockstep runs take a scenario's commands: list)"};
+  if (lcm && !scenario.commands.empty())
+    throw UsageError{"strider-sim: --lcm-url and the scenario's commands: list exclude each other (" +
+                     scenario.source + ")"};
+  if (lcm) {
+    hal::lcm::CommsConfig cc;
+    cc.url = cli.str("--lcm-url");
+    if (cli.given("--key-file")) cc.key_file = cli.str("--key-file");
+    if (cli.given("--lcm-log")) cc.log_file = cli.str("--lcm-log");
+    o.mailbox = std::make_unique<hal::lcm::LinkMailbox>();
+    o.comms = std::make_unique<hal::lcm::LcmComms>(cc, *o.mailbox, nullptr);
+    if (!o.comms->has_key())
+      std::fprintf(stderr, "strider-sim: no --key-file: every operator command is rejected (no_key); the robot "
+                           "stands and publishes telemetry\n");
+  } else if (!scenario.commands.empty()) {
+    o.scripted = std::make_unique<hal::ScriptedOperatorLink>();
+    core::RejectReason why = core::RejectReason::kNone;
+    const int bad = o.scripted->Load(scenario.commands.data(), static_cast<int>(scenario.commands.size()),
+                                     hal::OperatorLimits{}, &why);
+    if (bad >= 0)
+      throw core::ConfigError(scenario.source + ": commands[" + std::to_string(bad) + "] refused: " +
+                              hal::lcm::ToString(why));
+  }
+  return o;
+}
+
+/// summary.json's "operator" object (only when there is a link) and operator_events.csv (scripted link).
+void OperatorJson(JsonWriter& j, const OperatorSide& o, const RtLoop& loop, const locomotion::Controller& c,
+                  const std::string& out) {
+  const OperatorStats& s = loop.operator_stats();
+  const locomotion::WalkStatus& w = c.walk_status();
+  j.BeginObject("operator");
+  j.String("link", o.scripted ? "scripted" : "lcm");
+  j.Integer("commands", static_cast<long long>(s.commands));
+  j.Integer("applied", static_cast<long long>(s.applied));
+  j.Integer("refused", static_cast<long long>(s.refused));
+  j.Integer("estops", static_cast<long long>(s.estops));
+  j.Integer("heartbeat_losses", static_cast<long long>(s.heartbeat_losses));
+  j.Integer("goals_reached", static_cast<long long>(s.goals_reached));
+  j.Integer("events", static_cast<long long>(s.events));
+  j.Integer("walk_commands", static_cast<long long>(w.commands));
+  j.Integer("steps_taken", w.steps_taken);
+  j.Bool("walk_goal_reached", w.goal_reached);
+  j.Numbers("walk_goal", {w.goal.x(), w.goal.y(), w.goal.z()});
+  j.Number("walk_goal_distance_m", w.goal_distance_m);
+  if (o.scripted) {
+    j.Integer("telemetry_kept", static_cast<long long>(o.scripted->telemetry_kept()));
+    j.Integer("event_drops", static_cast<long long>(o.scripted->event_drops()));
+    std::ofstream f(out + "/operator_events.csv");
+    f << "t,cycle,kind,code,value,command_seq\n";
+    for (std::size_t i = 0; i < o.scripted->events(); ++i) {
+      const core::OperatorEvent& e = o.scripted->event(i);
+      f << e.t_s << ',' << e.cycle << ',' << static_cast<int>(e.kind) << ',' << e.code << ',' << e.value << ','
+        << e.command_seq << '\n';
+    }
+  } else if (o.comms) {
+    const hal::lcm::LinkStats ls = o.comms->stats();
+    j.Bool("key_loaded", o.comms->has_key());
+    j.Integer("commands_accepted", static_cast<long long>(ls.commands_accepted));
+    j.BeginObject("commands_rejected");
+    for (std::size_t i = 1; i < ls.commands_rejected.size(); ++i)
+      j.Integer(hal::lcm::ToString(static_cast<core::RejectReason>(i)), static_cast<long long>(ls.commands_rejected[i]));
+    j.EndObject();
+    j.Integer("heartbeats", static_cast<long long>(ls.heartbeats));
+    j.Integer("telemetry_published", static_cast<long long>(ls.telemetry_published));
+    j.Integer("events_published", static_cast<long long>(ls.events_published));
+    j.Integer("telemetry_drops", static_cast<long long>(ls.telemetry_drops));
+    j.Integer("event_drops", static_cast<long long>(ls.event_drops));
+  }
+  j.EndObject();
+}
+
 void WriteFootsteps(const std::string& path, const locomotion::Controller& c) {
   std::ofstream o(path);
   o << "kind,index,foot,x,y,z,yaw,t_touchdown,t_liftoff\n";
@@ -219,6 +313,11 @@ int Main(int argc, char** argv) {
   cli.AddString("--shard", "K/N", "with --campaign: run only the runs (push map: cells) i with i % N == K-1");
   cli.AddString("--campaign-merge", "DIR...",
                 "merge shard output directories (--campaign --shard) into --out DIR, as one unsharded campaign");
+  cli.AddString("--lcm-url", "URL",
+                "--realtime: run the operator link over LCM (commands in, telemetry and events out; hal/lcm/README.md)");
+  cli.AddString("--key-file", "FILE",
+                "with --lcm-url: the robot's operator key (32 bytes, mode 0600); without it every command is rejected");
+  cli.AddString("--lcm-log", "FILE", "with --lcm-url: write every message of the link to an LCM log");
   cli.AddSwitch("--quiet", "print only errors");
   for (int i = 1; i < argc; ++i)  // a variable number of directories: parsed by the merge itself
     if (std::string(argv[i]) == "--campaign-merge") return CampaignMergeMain(argc, argv);
@@ -301,6 +400,8 @@ int Main(int argc, char** argv) {
   const hal::Hal hal = realtime ? hal::Hal{sim_hal.joints(), sim_hal.imu(), sim_hal.obstacles(), rt_clock}
                                 : sim_hal.hal();
   RtLoop loop(hal, controller, desc, stack.loop_config(), &log, &observer);
+  const OperatorSide op = OpenOperatorLink(cli, scenario, realtime);
+  loop.SetOperatorLink(op.link());
   if (!cli.on("--quiet"))
     std::printf("strider-sim: scenario '%s' (%.1f s, %s), output in %s\n", scenario.name.c_str(), duration,
                 realtime ? "real time" : "lockstep", out.c_str());
@@ -317,6 +418,7 @@ int Main(int argc, char** argv) {
     req.cpu = cpu;
     bool refused = false;
     log.StartWorker();
+    if (op.comms) op.comms->Start();
     if (worker.Start() != core::Status::kOk) throw core::ConfigError("mpc: cannot start the worker thread");
     const RtGrant mpc_grant = SetUpThread(static_cast<std::uint64_t>(worker.thread().native_handle()), prio / 2,
                                           cpu >= 0 ? cpu + 1 : -1);
@@ -330,6 +432,7 @@ int Main(int argc, char** argv) {
       rc = loop.Run();
     });
     rt.join();
+    if (op.comms) op.comms->Stop();
     worker.Stop();
     stack.StopPlanner();
     if (!cli.on("--quiet") || refused) {
@@ -402,6 +505,7 @@ int Main(int argc, char** argv) {
   j.Integer("log_drops", static_cast<long long>(log.drops()));
   LogSummaryJson(j, log);
   j.String("time_mode", realtime ? "realtime" : "lockstep");
+  if (op.link() != nullptr) OperatorJson(j, op, loop, controller, out);
   if (realtime) {
     j.Integer("overruns", static_cast<long long>(st.overruns));
     StatsJson(j, "period_error_us", st.period_error_us);

@@ -20,6 +20,7 @@ if(NOT STRIDER_CONTROL_ONLY)
   # [can] (issue 7): SocketCAN backend, strider-busim, the vcan-in-qemu test and the fuzz targets.
   add_subdirectory(hal)
   add_subdirectory(tools)
+  add_subdirectory(ops)  # [ops] phase 2: the operator link through the RT loop (lockstep, UDP multicast)
   add_subdirectory(vcan)
   add_subdirectory(fuzz)
 endif()

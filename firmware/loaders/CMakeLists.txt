@@ -11,6 +11,9 @@ if(TARGET strider::hal_socketcan)  # not in control-only (cross) builds, which h
   list(APPEND LOADER_SRCS can_topology_file.cpp)
   list(APPEND LOADER_DEPS strider::hal_socketcan)
 endif()
+if(TARGET strider::hal)  # hal/scripted_operator_link.hpp (header-only) for the scenario's commands: list
+  list(APPEND LOADER_DEPS strider::hal)
+endif()
 strider_add_library(NAME loaders SRCS ${LOADER_SRCS} DEPS ${LOADER_DEPS} PRIVATE_DEPS PkgConfig::URDFDOM)
 # The flight log's codec 1 (deflate) needs zlib; without it (the control-only cross build's sysroot has no
 # zlib1g-dev) blocks are written raw and codec-1 blocks cannot be read.

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 #include "firmware/loaders/scenario.hpp"
 
+#include <cmath>
 #include <fstream>
 #include <iomanip>
 #include <sstream>
@@ -13,6 +14,70 @@ namespace strider::firmware {
 namespace {
 
 using config::YamlMap;
+
+std::string Num(double v) {
+  std::ostringstream o;
+  o << v;
+  return o.str();
+}
+
+/// One `commands:` entry. @throws core::ConfigError naming commands[i].key and the allowed range.
+hal::ScriptStep ReadCommand(YamlMap& m, double duration_s, double previous_at_s) {
+  using K = core::OperatorCommandKind;
+  const hal::OperatorLimits lim;
+  hal::ScriptStep step;
+  step.at_s = m.Double("at_s", 0.0, duration_s, "s");
+  if (step.at_s < previous_at_s)
+    m.Fail("at_s", "= " + Num(step.at_s) + " must not be before the previous command's (" + Num(previous_at_s) +
+                       " s): the list is in time order");
+  static const char* const kKinds[] = {"goal", "velocity", "stop", "stand", "estop", "link"};
+  std::string kind;
+  for (const char* k : kKinds) {
+    if (!m.Has(k)) continue;
+    if (!kind.empty())
+      m.Fail(k, "and '" + kind + "' both given: each command has exactly one of goal, velocity, stop, stand, "
+                "estop, link");
+    kind = k;
+  }
+  if (kind.empty())
+    m.Fail("at_s", "has no command: give exactly one of goal: [x, y, yaw], velocity: [vx, vy, wz], stop: true, "
+                   "stand: true, estop: true, link: lost|restored");
+  core::OperatorCommand& c = step.command;
+  // Each component with its own bound, named.
+  const auto component = [&m](const char* key, const char* name, double v, double bound, const char* unit) {
+    if (!(std::fabs(v) <= bound))
+      m.Fail(key, std::string("component ") + name + " must be in [" + Num(-bound) + ", " + Num(bound) + "] " +
+                      unit + " (got " + Num(v) + ")");
+  };
+  if (kind == "goal") {
+    const std::vector<double> g = m.Doubles("goal", 3, -1e9, 1e9, "");
+    component("goal", "x", g[0], lim.goal_range_m, "m");
+    component("goal", "y", g[1], lim.goal_range_m, "m");
+    component("goal", "yaw", g[2], M_PI, "rad");
+    c.kind = K::kWalkToGoal;
+    c.goal_x_m = g[0];
+    c.goal_y_m = g[1];
+    c.goal_yaw_rad = g[2];
+  } else if (kind == "velocity") {
+    const std::vector<double> v = m.Doubles("velocity", 3, -1e9, 1e9, "");
+    component("velocity", "vx", v[0], lim.max_vx_mps, "m/s");
+    component("velocity", "vy", v[1], lim.max_vy_mps, "m/s");
+    component("velocity", "wz", v[2], lim.max_wz_radps, "rad/s");
+    c.kind = K::kVelocity;
+    c.vx_mps = v[0];
+    c.vy_mps = v[1];
+    c.wz_radps = v[2];
+  } else if (kind == "link") {
+    const std::string v = m.Choice("link", {"lost", "restored"});
+    step.action = v == "lost" ? hal::ScriptStep::Action::kLinkLost : hal::ScriptStep::Action::kLinkRestored;
+  } else {
+    if (!m.Bool(kind))
+      m.Fail(kind, "must be true (leave the entry out for no command)");
+    c.kind = kind == "stop" ? K::kStop : (kind == "stand" ? K::kStand : K::kEstop);
+  }
+  m.Finish();
+  return step;
+}
 
 Scenario Read(YamlMap& top) {
   Scenario s;
@@ -63,6 +128,19 @@ Scenario Read(YamlMap& top) {
     ob.move_duration_s = o.Double("move_duration_s", 0.0, 600.0, "s", 0.0);
     o.Finish();
     s.obstacles.push_back(ob);
+  }
+  const auto commands = top.Maps("commands");
+  if (commands.size() > static_cast<std::size_t>(hal::ScriptedOperatorLink::kMaxSteps))
+    throw core::ConfigError(top.Where("commands") + " has " + std::to_string(commands.size()) + " entries; at most " +
+                            std::to_string(hal::ScriptedOperatorLink::kMaxSteps) + " are supported");
+  for (auto c : commands) s.commands.push_back(ReadCommand(c, s.duration_s, s.commands.empty() ? 0.0 : s.commands.back().at_s));
+  if (!s.commands.empty()) {  // the link's own check too (the same bounds): a script it refuses never runs
+    hal::ScriptedOperatorLink check;
+    core::RejectReason why = core::RejectReason::kNone;
+    const int bad = check.Load(s.commands.data(), static_cast<int>(s.commands.size()), hal::OperatorLimits{}, &why);
+    if (bad >= 0)
+      throw core::ConfigError(top.Where("commands") + "[" + std::to_string(bad) + "] refused by the operator link (" +
+                              "reason " + std::to_string(static_cast<int>(why)) + ")");
   }
   if (top.Has("goal_x_m")) s.goal_x_m = top.Double("goal_x_m", -100.0, 100.0, "m");
   else top.Double("goal_x_m", -100.0, 100.0, "m", 0.0);  // marks the key as known
@@ -137,6 +215,23 @@ std::string ScenarioToYaml(const Scenario& s) {
     }
   }
   if (s.goal_x_m) o << "goal_x_m: " << *s.goal_x_m << "\n";
+  if (!s.commands.empty()) {
+    o << "commands:\n";
+    for (const hal::ScriptStep& st : s.commands) {
+      const core::OperatorCommand& c = st.command;
+      o << "  - {at_s: " << st.at_s << ", ";
+      if (st.action == hal::ScriptStep::Action::kLinkLost) o << "link: lost";
+      else if (st.action == hal::ScriptStep::Action::kLinkRestored) o << "link: restored";
+      else if (c.kind == core::OperatorCommandKind::kWalkToGoal)
+        o << "goal: [" << c.goal_x_m << ", " << c.goal_y_m << ", " << c.goal_yaw_rad << "]";
+      else if (c.kind == core::OperatorCommandKind::kVelocity)
+        o << "velocity: [" << c.vx_mps << ", " << c.vy_mps << ", " << c.wz_radps << "]";
+      else if (c.kind == core::OperatorCommandKind::kStop) o << "stop: true";
+      else if (c.kind == core::OperatorCommandKind::kStand) o << "stand: true";
+      else o << "estop: true";
+      o << "}\n";
+    }
+  }
   return o.str();
 }
 

@@ -9,6 +9,7 @@
 
 #include "control/core/robot_description.hpp"
 #include "control/core/robot_dims.hpp"
+#include "hal/scripted_operator_link.hpp"
 
 namespace strider::firmware {
 
@@ -47,6 +48,11 @@ struct Scenario {
   std::vector<PushSpec> pushes;
   std::vector<ObstacleSpec> obstacles;
   std::optional<double> goal_x_m;  ///< goal_reached when the base passes it (along the walking heading)
+  /// Timed operator commands (`commands:`), played in loop time through hal::ScriptedOperatorLink: each entry has
+  /// `at_s` and exactly one of `goal: [x, y, yaw]`, `velocity: [vx, vy, wz]`, `stop: true`, `stand: true`,
+  /// `estop: true`, `link: lost|restored` (heartbeats stop / resume). Sorted by at_s, at most 64; the bounds of
+  /// hal::OperatorLimits. Empty: no operator link (the run is exactly as without the key).
+  std::vector<hal::ScriptStep> commands;
 };
 
 /// Directory of the built-in scenario files.

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 
 #include "firmware/alloc_counter/alloc_counter.hpp"
 #include "firmware/runtime/thread_cpu_clock.hpp"
@@ -78,6 +79,7 @@ void RtLoop::Update(std::uint64_t cycle, double t, TickIo* io) noexcept {
   io->estimator_status = ctl_.Estimate(in);
   io->wbc_us = NowUs() - est_start;
 
+  if (link_ != nullptr) TakeOperatorCommands(cycle, t);  // an e-stop latches here: damping in this tick
   if (estop_.load(std::memory_order_relaxed))
     supervisor_.mutable_faults().Latch(core::FaultId::kEstop, cycle, -1, 1.0);
   // Mode machine.
@@ -95,9 +97,11 @@ void RtLoop::Update(std::uint64_t cycle, double t, TickIo* io) noexcept {
     case Mode::kStand: {
       const double alpha = cfg_.stand_ramp_s > 0.0 ? (t - mode_t0_) / cfg_.stand_ramp_s : 1.0;
       if (ctl_.Stand(alpha, ramp_from_, &cmd_) != core::Status::kOk) ctl_.Damping(&cmd_);
-      if (alpha >= 1.0 && walk_.load(std::memory_order_relaxed) && !stop_.load(std::memory_order_relaxed)) {
+      if (alpha >= 1.0 &&
+          ((walk_.load(std::memory_order_relaxed) && !stop_.load(std::memory_order_relaxed)) || op_pending_)) {
         mode_ = Mode::kWalk;
         mode_t0_ = t;
+        walk_entry_mpc_seq_ = ctl_.telemetry().mpc_seq;
       }
       break;
     }
@@ -109,6 +113,7 @@ void RtLoop::Update(std::uint64_t cycle, double t, TickIo* io) noexcept {
       if (tel.planner_reply) stats_.planner_us.Add(tel.planner_solve_us);
       if (sw != core::Status::kOk) ++stats_.wbc_failures;
       io->plan_required = true;
+      if (link_ != nullptr) OperatorWalkRules(cycle, t);
       if (stop_.load(std::memory_order_relaxed)) {
         stop_.store(false);
         walk_.store(false);
@@ -135,7 +140,9 @@ void RtLoop::SuperviseAndWrite(std::uint64_t cycle, double t, TickIo* io_out) no
   sin.hal_error_code = static_cast<int>(
       io.joints_status != core::Status::kOk ? io.joints_status : (io.imu_status != core::Status::kOk ? io.imu_status : se));
   sin.plan_required = io.plan_required;
-  sin.plan_age_s = tel.mpc_seq > 0 ? tel.mpc_age_s : (t - mode_t0_);
+  // A plan from before this WALK (an earlier operator walk) does not count: until a new one arrives, the age is
+  // the time in WALK, as at the first entry.
+  sin.plan_age_s = tel.mpc_seq > walk_entry_mpc_seq_ ? tel.mpc_age_s : (t - mode_t0_);
   sin.consecutive_overruns = consecutive_overruns_;
   sin.base_height_m = tel.state.q(2);
   sin.tilt_rad = Tilt(tel.state.q);
@@ -258,6 +265,7 @@ void RtLoop::Record(std::uint64_t cycle, double t, const TickIo& io, double tick
   stats_.tick_compute_cpu_us.Add(
       std::max(0.0, ThreadCpuUs() - io.cpu_start_us - io.hal_cpu_us - observer_cpu_us - inline_cpu_us));
   if (walk && tel.planner_us > 0.0) stats_.planner_tick_us.Add(std::max(0.0, tel.planner_us - tel.planner_inline_us));
+  if (link_ != nullptr) PublishOperator(cycle, t, io, tick_us);
   if (log_ != nullptr) {
     RecordEvents(cycle, t);
     log_->Push(rec);
@@ -329,6 +337,291 @@ void RtLoop::RecordEvents(std::uint64_t cycle, double t) noexcept {
       r.t_liftoff[n] = c.t_liftoff;
     }
     (void)log_->PushPlan(r);
+  }
+}
+
+// ---- The operator link --------------------------------------------------------------------------------------
+
+namespace {
+constexpr double kOperatorSettleS = 0.5;  ///< WALK in double stance after an operator walk's last touchdown [s]
+}  // namespace
+
+void RtLoop::TakeOperatorCommands(std::uint64_t cycle, double t) noexcept {
+  op_now_ns_ = deadline_ns_ - t0_ns_;  // loop time: lockstep and real time alike
+  link_->Poll(op_now_ns_);
+  core::OperatorCommand c;
+  while (link_->TakeCommand(&c)) HandleOperatorCommand(cycle, t, c);
+}
+
+void RtLoop::Emit(core::OperatorEventKind kind, std::int32_t code, double value, std::uint64_t cycle, double t,
+                  const core::OperatorCommand* about) noexcept {
+  core::OperatorEvent e;
+  e.kind = kind;
+  e.code = code;
+  e.value = value;
+  e.t_s = t;
+  e.cycle = cycle;
+  if (about != nullptr) {
+    e.command_sender = about->sender;
+    e.command_seq = about->seq;
+  }
+  link_->PublishEvent(e);
+  ++op_stats_.events;
+}
+
+void RtLoop::Verdict(bool applied, core::RejectReason reason, std::uint64_t cycle, double t,
+                     const core::OperatorCommand& c) noexcept {
+  if (applied) {
+    ++op_stats_.applied;
+    Emit(core::OperatorEventKind::kCommandApplied, static_cast<std::int32_t>(c.kind), static_cast<double>(c.kind),
+         cycle, t, &c);
+  } else {
+    ++op_stats_.refused;
+    Emit(core::OperatorEventKind::kCommandRejected, static_cast<std::int32_t>(reason), static_cast<double>(c.kind),
+         cycle, t, &c);
+  }
+}
+
+namespace {
+core::RejectReason ReasonOf(core::Status s) noexcept {
+  return s == core::Status::kInvalidInput ? core::RejectReason::kOutOfRange : core::RejectReason::kRejectedByMode;
+}
+}  // namespace
+
+bool RtLoop::ApplyWalk(std::uint64_t cycle, double t, const core::OperatorCommand& c) noexcept {
+  locomotion::WalkCommand w;
+  w.kind = c.kind == core::OperatorCommandKind::kWalkToGoal ? locomotion::WalkCommand::Kind::kGoal
+                                                            : locomotion::WalkCommand::Kind::kVelocity;
+  w.goal = core::Vec3(c.goal_x_m, c.goal_y_m, c.goal_yaw_rad);
+  w.velocity = core::Vec3(c.vx_mps, c.vy_mps, c.wz_radps);
+  const core::Status s = ctl_.Command(w, t);
+  Verdict(s == core::Status::kOk, ReasonOf(s), cycle, t, c);
+  if (s != core::Status::kOk) return false;
+  op_walk_ = true;
+  op_walk_cmd_ = c;
+  op_idle_t_ = -1.0;
+  return true;
+}
+
+void RtLoop::StopOperatorWalk(std::uint64_t cycle, double t, const core::OperatorCommand& c) noexcept {
+  op_pending_ = false;
+  if (mode_ != Mode::kWalk || ctl_.walk_status().phase != locomotion::WalkPhase::kWalking) {
+    Verdict(true, core::RejectReason::kNone, cycle, t, c);  // nothing under way: stopped already
+    return;
+  }
+  locomotion::WalkCommand w;
+  w.kind = locomotion::WalkCommand::Kind::kStop;
+  const core::Status s = ctl_.Command(w, t);
+  Verdict(s == core::Status::kOk, ReasonOf(s), cycle, t, c);
+}
+
+void RtLoop::HandleOperatorCommand(std::uint64_t cycle, double t, const core::OperatorCommand& c) noexcept {
+  using K = core::OperatorCommandKind;
+  ++op_stats_.commands;
+  op_last_cmd_ = c;
+  const core::FaultSet& faults = supervisor_.faults();
+  switch (c.kind) {
+    case K::kEstop:
+      ++op_stats_.estops;
+      supervisor_.mutable_faults().Latch(core::FaultId::kEstop, cycle, -1, 1.0);  // the mode machine damps now
+      op_pending_ = false;
+      op_walk_ = false;
+      Verdict(true, core::RejectReason::kNone, cycle, t, c);
+      return;
+    case K::kStand:
+      if (mode_ == Mode::kDamping || mode_ == Mode::kInit) {
+        // A stand clears an operator e-stop (and only that): damping_s, then the stand ramp.
+        const std::uint64_t estop_bit = std::uint64_t{1} << static_cast<unsigned>(core::FaultId::kEstop);
+        if (faults.any() && (faults.mask() != estop_bit || estop_.load(std::memory_order_relaxed))) {
+          Verdict(false, core::RejectReason::kRejectedByMode, cycle, t, c);
+          return;
+        }
+        if (faults.any()) {
+          supervisor_.mutable_faults().Clear();
+          mode_ = Mode::kDamping;
+          mode_t0_ = t;
+        }
+        Verdict(true, core::RejectReason::kNone, cycle, t, c);
+        return;
+      }
+      StopOperatorWalk(cycle, t, c);  // standing already, or stop at the next double stance
+      return;
+    case K::kStop:
+      StopOperatorWalk(cycle, t, c);
+      return;
+    case K::kWalkToGoal:
+    case K::kVelocity:
+      if (faults.any() || mode_ == Mode::kDamping || mode_ == Mode::kInit) {
+        Verdict(false, core::RejectReason::kRejectedByMode, cycle, t, c);
+        return;
+      }
+      if (mode_ == Mode::kStand) {  // WALK when the stand ramp is done; the controller's verdict there
+        if (op_pending_) Verdict(false, core::RejectReason::kRejectedByMode, cycle, t, op_pending_cmd_);
+        op_pending_ = true;
+        op_pending_cmd_ = c;
+        return;
+      }
+      (void)ApplyWalk(cycle, t, c);
+      return;
+    case K::kHeartbeat:
+    case K::kNone:
+      break;
+  }
+  Verdict(false, core::RejectReason::kBadKind, cycle, t, c);
+}
+
+void RtLoop::OperatorWalkRules(std::uint64_t cycle, double t) noexcept {
+  if (op_pending_) {
+    op_pending_ = false;
+    if (!ApplyWalk(cycle, t, op_pending_cmd_) && !op_walk_ && !walk_.load(std::memory_order_relaxed)) {
+      mode_ = Mode::kStand;  // refused: back to standing (the ramp from here)
+      mode_t0_ = t;
+      ramp_from_ = ctl_.measured_q();
+      return;
+    }
+  }
+  if (!op_walk_) return;
+  const locomotion::WalkStatus& ws = ctl_.walk_status();
+  if (ws.phase == locomotion::WalkPhase::kWalking) {
+    const std::int64_t hb = link_->last_heartbeat_ns();
+    const double age = hb == hal::OperatorLink::kNever ? std::numeric_limits<double>::infinity()
+                                                         : static_cast<double>(op_now_ns_ - hb) * 1e-9;
+    if (age > kHeartbeatTimeoutS) {
+      locomotion::WalkCommand w;
+      w.kind = locomotion::WalkCommand::Kind::kStop;
+      (void)ctl_.Command(w, t);  // ends the walk at the next touchdown
+      ++op_stats_.heartbeat_losses;
+      Emit(core::OperatorEventKind::kHeartbeatLost, 0, std::isfinite(age) ? age : -1.0, cycle, t, &op_walk_cmd_);
+    }
+    return;
+  }
+  if (ws.phase != locomotion::WalkPhase::kIdle) return;
+  if (op_idle_t_ < 0.0) {
+    op_idle_t_ = t;  // the last touchdown: settle in double stance under the MPC, then STAND
+    if (op_walk_cmd_.kind == core::OperatorCommandKind::kWalkToGoal && ws.goal_reached) {
+      ++op_stats_.goals_reached;
+      Emit(core::OperatorEventKind::kGoalReached, 0, ws.goal_distance_m, cycle, t, &op_walk_cmd_);
+    }
+  }
+  if (t - op_idle_t_ + 1e-9 < kOperatorSettleS) return;
+  op_walk_ = false;
+  walk_.store(false);
+  mode_ = Mode::kStand;
+  mode_t0_ = t;
+  ramp_from_ = ctl_.measured_q();
+}
+
+core::OperatorMode RtLoop::OperatorModeNow() const noexcept {
+  switch (mode_) {
+    case Mode::kInit: return core::OperatorMode::kInit;
+    case Mode::kDamping: return core::OperatorMode::kDamping;
+    case Mode::kStand: return core::OperatorMode::kStand;
+    case Mode::kWalk: {
+      const locomotion::WalkPhase ph = ctl_.walk_status().phase;
+      if (ph == locomotion::WalkPhase::kStopping || (op_walk_ && ph == locomotion::WalkPhase::kIdle))
+        return core::OperatorMode::kStopping;
+      return core::OperatorMode::kWalk;
+    }
+  }
+  return core::OperatorMode::kInit;
+}
+
+void RtLoop::PublishOperator(std::uint64_t cycle, double t, const TickIo& io, double tick_us) noexcept {
+  const locomotion::Telemetry& tel = ctl_.telemetry();
+  const locomotion::WalkStatus& ws = ctl_.walk_status();
+  core::StateTelemetry& s = op_tel_;
+  s.t_s = t;
+  s.cycle = cycle;
+  s.mode = OperatorModeNow();
+  s.p_WB = tel.state.q.head<3>();
+  const core::Quat qb(tel.state.q(6), tel.state.q(3), tel.state.q(4), tel.state.q(5));
+  const core::Mat3 R = qb.normalized().toRotationMatrix();
+  s.rpy_WB = core::Vec3(std::atan2(R(2, 1), R(2, 2)), std::asin(std::clamp(-R(2, 0), -1.0, 1.0)),
+                        std::atan2(R(1, 0), R(0, 0)));
+  s.v_WB = R * tel.state.v.head<3>();
+  s.w_B = tel.state.v.segment<3>(3);
+  // Goal and progress: the pending or running goal walk, else the last goal.
+  const bool pending_goal = op_pending_ && op_pending_cmd_.kind == core::OperatorCommandKind::kWalkToGoal;
+  const bool running_goal = op_walk_ && op_walk_cmd_.kind == core::OperatorCommandKind::kWalkToGoal;
+  s.goal_active = pending_goal || running_goal;
+  const core::Vec3 goal = pending_goal ? core::Vec3(op_pending_cmd_.goal_x_m, op_pending_cmd_.goal_y_m,
+                                                    op_pending_cmd_.goal_yaw_rad)
+                                       : ws.goal;
+  s.goal_x_m = goal.x();
+  s.goal_y_m = goal.y();
+  s.goal_yaw_rad = goal.z();
+  s.goal_distance_m = std::hypot(goal.x() - s.p_WB.x(), goal.y() - s.p_WB.y());
+  s.goal_yaw_error_rad = std::remainder(goal.z() - s.rpy_WB.z(), 2.0 * M_PI);
+  s.goal_reached = !s.goal_active && ws.goal_reached && ws.phase == locomotion::WalkPhase::kIdle;
+  const bool vel = op_walk_ && op_walk_cmd_.kind == core::OperatorCommandKind::kVelocity &&
+                   ws.phase == locomotion::WalkPhase::kWalking;
+  s.cmd_vx_mps = vel ? op_walk_cmd_.vx_mps : 0.0;
+  s.cmd_vy_mps = vel ? op_walk_cmd_.vy_mps : 0.0;
+  s.cmd_wz_radps = vel ? op_walk_cmd_.wz_radps : 0.0;
+  // Contact plan: the planned footsteps still ahead.
+  s.stance = tel.stance;
+  const core::ContactPlan& plan = ctl_.planned_plan();
+  s.plan_seq = plan.seq;
+  s.steps_remaining = 0;
+  s.footsteps = 0;
+  const bool walking_plan = mode_ == Mode::kWalk;
+  for (int k = 0; walking_plan && k < plan.count; ++k) {
+    const core::Contact& c = plan.contact[static_cast<std::size_t>(k)];
+    if (!(c.t_touchdown > t) || !std::isfinite(c.t_touchdown)) continue;
+    ++s.steps_remaining;
+    if (s.footsteps < core::kTelemetryFootsteps) {
+      core::TelemetryFootstep& f = s.footstep[static_cast<std::size_t>(s.footsteps++)];
+      f.foot = c.foot;
+      f.x_m = c.p_WS.x();
+      f.y_m = c.p_WS.y();
+      f.yaw_rad = c.yaw;
+      f.t_touchdown_s = c.t_touchdown;
+    }
+  }
+  // MPC and planner (the last solve's figures).
+  s.mpc_seq = tel.mpc_seq;
+  s.mpc_age_s = tel.mpc_age_s;
+  s.mpc_solve_ms = tel.mpc_solve_ms;
+  s.mpc_iterations = tel.mpc_iterations;
+  s.mpc_status = 0;
+  s.mpc_failures = 0;
+  s.planner_ran = tel.planner_ran;
+  s.planner_status = static_cast<std::uint8_t>(tel.planner_status);
+  s.planner_us = tel.planner_solve_us;
+  s.planner_clearance_m = std::isfinite(tel.planner_clearance_m) ? tel.planner_clearance_m : -1.0;
+  s.planner_safe = tel.planner_safe;
+  s.tick_us = tick_us;
+  s.wbc_us = io.wbc_us;
+  s.overruns = stats_.overruns;
+  const core::FaultSet& faults = supervisor_.faults();
+  s.fault_mask = faults.mask();
+  s.first_fault = static_cast<std::uint8_t>(faults.first().id);
+  s.first_fault_cycle = faults.first().cycle;
+  const std::int64_t hb = link_->last_heartbeat_ns();
+  s.heartbeat_age_s = hb == hal::OperatorLink::kNever ? -1.0 : static_cast<double>(op_now_ns_ - hb) * 1e-9;
+  s.last_command_sender = op_last_cmd_.sender;
+  s.last_command_seq = op_last_cmd_.seq;
+  s.last_command_kind = op_last_cmd_.kind;
+  s.obstacles = obstacles_.count;
+  s.obstacle_age_s = obstacles_.count > 0 ? t - obstacles_.t : -1.0;
+  s.obstacle_freshness = obstacles_.count > 0 ? core::ObstacleFreshness::kFresh : core::ObstacleFreshness::kNever;
+  link_->PublishTelemetry(s);
+  ++op_stats_.telemetry;
+  // Events: mode changes, newly latched faults.
+  if (s.mode != op_logged_mode_) {
+    Emit(core::OperatorEventKind::kModeChange, static_cast<std::int32_t>(s.mode),
+         static_cast<double>(op_logged_mode_), cycle, t, nullptr);
+    op_logged_mode_ = s.mode;
+  }
+  const std::uint64_t mask = faults.mask();
+  if (mask != op_logged_faults_) {
+    for (int id = 1; id < static_cast<int>(core::FaultId::kCount); ++id) {
+      const std::uint64_t bit = std::uint64_t{1} << static_cast<unsigned>(id);
+      if ((mask & bit) == 0 || (op_logged_faults_ & bit) != 0) continue;
+      Emit(core::OperatorEventKind::kFault, id, faults.record(static_cast<core::FaultId>(id)).value, cycle, t,
+           nullptr);
+    }
+    op_logged_faults_ = mask;
   }
 }
 

@@ -13,7 +13,9 @@
 #include "control/locomotion/controller.hpp"
 #include "firmware/runtime/log_sink.hpp"
 #include "firmware/runtime/timing_stats.hpp"
+#include "control/core/messages/operator.hpp"
 #include "hal/joint_bus.hpp"
+#include "hal/operator_link.hpp"
 
 namespace strider::firmware {
 
@@ -67,8 +69,23 @@ struct LoopStats {
   TimingStats period_error_us;  ///< |actual wake-up - deadline| [us] (real time)
 };
 
+/// What the loop did with the operator link's commands (hal::OperatorLink; all zero without a link).
+struct OperatorStats {
+  std::uint64_t commands = 0;          ///< commands taken from the link
+  std::uint64_t applied = 0;           ///< ... that the mode machine acted on (kCommandApplied events)
+  std::uint64_t refused = 0;           ///< ... that it refused (kCommandRejected events: mode, controller verdict)
+  std::uint64_t estops = 0;            ///< e-stops taken
+  std::uint64_t heartbeat_losses = 0;  ///< walks stopped because the heartbeat was lost
+  std::uint64_t goals_reached = 0;     ///< kGoalReached events
+  std::uint64_t events = 0;            ///< events handed to the link
+  std::uint64_t telemetry = 0;         ///< telemetry samples offered to the link (one per tick)
+};
+
 class RtLoop {
  public:
+  /// Heartbeat timeout of an operator-commanded walk: no heartbeat for longer -> stop at the next double stance.
+  static constexpr double kHeartbeatTimeoutS = 0.5;
+
   RtLoop(hal::Hal hal, locomotion::Controller& controller, const core::RobotDescription& desc, const LoopConfig& config,
          LogSink* log, TickObserver* observer);
 
@@ -81,6 +98,13 @@ class RtLoop {
   void RequestEstop() noexcept { estop_.store(true); }      ///< latches kEstop -> DAMPING (thread-safe)
   void RequestWalk() noexcept { walk_.store(true); }        ///< STAND -> WALK when the ramp is done
   void RequestExit() noexcept { exit_.store(true); }        ///< Run() returns after this tick
+
+  /// The operator link (nullptr: none, the loop behaves exactly as without one). Per tick the loop calls Poll()
+  /// with the tick's loop time [ns], takes every command (e-stop first: kEstop latched, damping in the same tick),
+  /// runs the operator rules of the mode machine (hal/lcm/README.md "What the robot does with commands"), and
+  /// publishes telemetry and events. Must outlive Run(). @rt init-only
+  void SetOperatorLink(hal::OperatorLink* link) noexcept { link_ = link; }
+  const OperatorStats& operator_stats() const noexcept { return op_stats_; }
 
   const LoopStats& stats() const noexcept { return stats_; }
   const core::FaultSet& faults() const noexcept { return supervisor_.faults(); }
@@ -110,6 +134,26 @@ class RtLoop {
   void Record(std::uint64_t cycle, double t, const TickIo& io, double tick_start_us) noexcept;
   /// Mode changes, newly latched faults and changed contact plans into the log's event and plan rings. @rt safe
   void RecordEvents(std::uint64_t cycle, double t) noexcept;
+  /// Operator link: Poll, then every command taken (before the mode machine). @rt safe
+  void TakeOperatorCommands(std::uint64_t cycle, double t) noexcept;
+  /// One command through the mode machine's operator rules. @rt safe
+  void HandleOperatorCommand(std::uint64_t cycle, double t, const core::OperatorCommand& c) noexcept;
+  /// A goal or velocity command to the controller, with its verdict as an event. @rt safe
+  bool ApplyWalk(std::uint64_t cycle, double t, const core::OperatorCommand& c) noexcept;
+  /// Stop (or stand while walking): the walk ends at the next touchdown. @rt safe
+  void StopOperatorWalk(std::uint64_t cycle, double t, const core::OperatorCommand& c) noexcept;
+  /// WALK: the pending walk command, the heartbeat rule, the end of an operator walk. @rt safe
+  void OperatorWalkRules(std::uint64_t cycle, double t) noexcept;
+  /// Telemetry, mode-change and fault events to the link (end of the tick). @rt safe
+  void PublishOperator(std::uint64_t cycle, double t, const TickIo& io, double tick_us) noexcept;
+  /// @rt safe
+  void Emit(core::OperatorEventKind kind, std::int32_t code, double value, std::uint64_t cycle, double t,
+            const core::OperatorCommand* about) noexcept;
+  /// The verdict on a command as an event (applied, or refused with the reason). @rt safe
+  void Verdict(bool applied, core::RejectReason reason, std::uint64_t cycle, double t,
+               const core::OperatorCommand& c) noexcept;
+  /// @rt safe
+  core::OperatorMode OperatorModeNow() const noexcept;
   /// Sleeps to the next absolute deadline; an overrun skips the missed periods (returns the advanced cycle). @rt safe
   std::uint64_t WaitForNextPeriod(std::uint64_t cycle) noexcept;
 
@@ -138,6 +182,20 @@ class RtLoop {
   PlanRecord plan_rec_;
   std::uint8_t logged_mode_ = 0;
   std::uint64_t logged_faults_ = 0;
+  std::uint64_t walk_entry_mpc_seq_ = 0;  ///< the MPC plan seq when WALK was entered (older plans: none yet)
+  // Operator link state (unused without a link).
+  hal::OperatorLink* link_ = nullptr;
+  OperatorStats op_stats_;
+  bool op_pending_ = false;          ///< a walk command waits for WALK (stand ramp) and its verdict
+  core::OperatorCommand op_pending_cmd_;
+  bool op_walk_ = false;             ///< an operator walk is under way (WALK; back to STAND when it ends)
+  core::OperatorCommand op_walk_cmd_;  ///< the command of that walk
+  double op_idle_t_ = -1.0;          ///< when that walk's last touchdown came (-1: not yet)
+  core::OperatorCommand op_last_cmd_;  ///< the last command taken
+  std::int64_t op_now_ns_ = 0;       ///< loop time of this tick [ns] (Poll's clock)
+  core::StateTelemetry op_tel_;      ///< filled in place (~0.5 kB)
+  core::OperatorMode op_logged_mode_ = core::OperatorMode::kInit;
+  std::uint64_t op_logged_faults_ = 0;
   std::uint32_t logged_plan_seq_[2] = {0, 0};
   int logged_plan_count_[2] = {0, 0};
 };

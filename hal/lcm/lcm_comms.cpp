@@ -109,7 +109,13 @@ void LcmComms::SpinOnce(int timeout_ms) {
   core::StateTelemetry s;
   while (link_.PopTelemetry(&s)) PublishTelemetry(s);
   core::OperatorEvent e;
-  while (link_.PopEvent(&e)) PublishEvent(e);
+  while (link_.PopEvent(&e)) {
+    // The RT loop's refusals (its mode machine, the controller's verdict) count with the link's own rejects.
+    if (e.kind == core::OperatorEventKind::kCommandRejected && e.code > 0 &&
+        e.code < static_cast<std::int32_t>(core::RejectReason::kCount))
+      commands_rejected_[static_cast<std::size_t>(e.code)].fetch_add(1, std::memory_order_relaxed);
+    PublishEvent(e);
+  }
 }
 
 void LcmComms::OnCommand(const ::lcm::ReceiveBuffer* rb, const std::string& channel) {
