@@ -48,6 +48,11 @@ namespace {
 
 namespace fs = std::filesystem;
 
+RtLoop* g_loop = nullptr;
+void OnStopSignal(int) {
+  if (g_loop != nullptr) g_loop->RequestExit();  // an atomic store: async-signal-safe
+}
+
 /// Ground-truth observer: fills the simulator columns of the log and the scenario outcome.
 class SimObserver final : public TickObserver {
  public:
@@ -422,6 +427,8 @@ int Main(int argc, char** argv) {
     if (worker.Start() != core::Status::kOk) throw core::ConfigError("mpc: cannot start the worker thread");
     const RtGrant mpc_grant = SetUpThread(static_cast<std::uint64_t>(worker.thread().native_handle()), prio / 2,
                                           cpu >= 0 ? cpu + 1 : -1);
+    g_loop = &loop;  // SIGTERM / SIGINT end a real-time run after the tick (the summary is written)
+    InstallStopSignals(OnStopSignal);
     std::thread rt([&] {
       grant = SetUpRealtimeThread(req);
       if (cli.on("--require-rt") && !grant.all_granted(req)) {
@@ -432,6 +439,7 @@ int Main(int argc, char** argv) {
       rc = loop.Run();
     });
     rt.join();
+    g_loop = nullptr;
     if (op.comms) op.comms->Stop();
     worker.Stop();
     stack.StopPlanner();

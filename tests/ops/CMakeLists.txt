@@ -7,3 +7,9 @@ if(TARGET strider-sim)
             ${CMAKE_CURRENT_SOURCE_DIR}/ops_commands.yaml ${CMAKE_CURRENT_BINARY_DIR}/lockstep)
   set_tests_properties(ops_lockstep_commands_test PROPERTIES LABELS "ops;sim" RUN_SERIAL TRUE TIMEOUT 300)
 endif()
+if(TARGET strider-sim AND NOT STRIDER_SANITIZE)
+  add_test(NAME ops_udpm_sim_test
+    COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_ops_udpm.py --sim $<TARGET_FILE:strider-sim>
+            --ctl $<TARGET_FILE:strider-ctl> --inject $<TARGET_FILE:ops_inject> --work ${CMAKE_CURRENT_BINARY_DIR}/udpm)
+  set_tests_properties(ops_udpm_sim_test PROPERTIES LABELS "ops" RUN_SERIAL TRUE TIMEOUT 180 SKIP_RETURN_CODE 77)
+endif()
