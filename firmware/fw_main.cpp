@@ -36,6 +36,8 @@
 #include "hal/socketcan/socketcan_joint_bus.hpp"
 #include "hal/socketcan/transport.hpp"
 #include "hal/null/null_hal.hpp"
+#include "hal/lcm/lcm_comms.hpp"
+#include "hal/lcm/link_mailbox.hpp"
 #include "hal/posix/monotonic_clock.hpp"
 #include "hal/udp_obstacles/udp_obstacle_source.hpp"
 
@@ -118,6 +120,13 @@ int Main(int argc, char** argv) {
   cli.AddInt("--rt-priority", 0, 99, "SCHED_FIFO priority of the RT loop (0: SCHED_OTHER)", 0);
   cli.AddInt("--rt-cpu", -1, 1023, "pin the RT loop to this CPU (-1: no affinity)", -1);
   cli.AddSwitch("--require-rt", "refuse to run unless memory locking and the requested priority/affinity are granted");
+  cli.AddString("--lcm-url", "URL",
+                "run the operator link over LCM (commands in, telemetry and events out; hal/lcm/README.md), e.g. "
+                "udpm://239.255.76.67:7667?ttl=0");
+  cli.AddString("--key-file", "FILE",
+                "with --lcm-url: the robot's operator key (32 bytes, mode 0600 or 0400); without one every command "
+                "is rejected (no_key)", "/etc/strider/operator.key");
+  cli.AddString("--lcm-log", "FILE", "with --lcm-url: write every message of the link to an LCM log");
   cli.AddSwitch("--quiet", "print only the result line and errors");
   if (!cli.Parse(argc, argv, VersionText("strider-fw"))) return 0;
   const bool quiet = cli.on("--quiet");
@@ -244,10 +253,30 @@ int Main(int argc, char** argv) {
 
   FwObserver observer(bus);
   RtLoop loop(hal::Hal{bus, bus, *obstacles, clock}, controller, desc, stack.loop_config(), log.get(), &observer);
+  // The operator link: its comms thread (SCHED_OTHER) and the mailbox the loop polls. The default key path is
+  // optional (a robot without a key stands and reports, and rejects every command); a path given is required.
+  std::unique_ptr<hal::lcm::LinkMailbox> mailbox;
+  std::unique_ptr<hal::lcm::LcmComms> comms;
+  if (cli.given("--lcm-log") && !cli.given("--lcm-url")) throw UsageError{"strider-fw: --lcm-log needs --lcm-url"};
+  if (cli.given("--lcm-url")) {
+    hal::lcm::CommsConfig cc;
+    cc.url = cli.str("--lcm-url");
+    std::error_code kec;
+    if (cli.given("--key-file") || fs::exists(cli.str("--key-file"), kec)) cc.key_file = cli.str("--key-file");
+    if (cli.given("--lcm-log")) cc.log_file = cli.str("--lcm-log");
+    mailbox = std::make_unique<hal::lcm::LinkMailbox>();
+    comms = std::make_unique<hal::lcm::LcmComms>(cc, *mailbox, nullptr);
+    if (!comms->has_key())
+      std::fprintf(stderr, "strider-fw: no operator key (%s): every command is rejected (no_key)\n",
+                   cli.str("--key-file").c_str());
+    loop.SetOperatorLink(mailbox.get());
+    comms->Start();
+  }
   g_loop = &loop;
   InstallStopSignals(OnSignal);
   const int rc = loop.Run();
   g_loop = nullptr;
+  if (comms) comms->Stop();
   worker.Stop();
   stack.StopPlanner();
 
@@ -298,6 +327,7 @@ int Main(int argc, char** argv) {
     << " imu_samples=" << bus.imu_samples() << " wait_timeouts=" << bus.wait_timeouts()
     << " overruns=" << st.overruns << " rt_heap_allocations=" << st.rt_heap_allocations
     << " mpc_solves=" << mpc_client.solves() << " mpc_failures=" << mpc_client.failures()
+    << " operator_commands=" << loop.operator_stats().commands << " operator_refused=" << loop.operator_stats().refused
     << " shutdown=" << (sd == core::Status::kOk ? "ok" : core::ToString(sd));
   for (int b = 0; b < bus.num_buses(); ++b) o << " state_" << bus.interface(b) << "=" << sc::ToString(bus.stats(b).state);
   if (log) o << " " << LogResultFields(*log);
