@@ -194,7 +194,9 @@ int Main(int argc, char** argv) {
   so.duration_s = duration;
   so.initial_damping_s = cli.num("--initial-damping-s");
   so.walk_after_stand = scenario.walk.enabled;
-  ControllerStack stack(setup, &scenario, so);
+  // On the heap: the stack (controller, planner, MPC workspaces) is ~1 MB, too much for a frame under ASan.
+  const auto stack_owner = std::make_unique<ControllerStack>(setup, &scenario, so);
+  ControllerStack& stack = *stack_owner;
   locomotion::MpcClient& mpc_client = stack.mpc_client();
   mpc::MpcWorker& worker = stack.mpc_runtime().worker();
   locomotion::Controller& controller = stack.controller();

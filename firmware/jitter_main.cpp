@@ -210,7 +210,9 @@ int Main(int argc, char** argv) {
   so.duration_s = duration;
   so.initial_damping_s = 0.002;
   so.walk_after_stand = false;
-  ControllerStack stack(setup, nullptr, so, &mpc);
+  // On the heap: the stack (controller, planner, MPC workspaces) is ~1 MB, too much for a frame under ASan.
+  const auto stack_owner = std::make_unique<ControllerStack>(setup, nullptr, so, &mpc);
+  ControllerStack& stack = *stack_owner;
 
   auto period_error = std::make_unique<Histogram>();
   auto compute = std::make_unique<Histogram>();

@@ -389,7 +389,9 @@ int Main(int argc, char** argv) {
   so.duration_s = duration;
   so.initial_damping_s = 0.002;  // the simulated robot starts standing: pass through DAMPING (INIT -> DAMPING -> STAND)
   so.walk_after_stand = scenario.walk.enabled || !scenario.pushes.empty() || !scenario.obstacles.empty();
-  ControllerStack stack(setup, &scenario, so);
+  // On the heap: the stack (controller, planner, MPC workspaces) is ~1 MB, too much for a frame under ASan.
+  const auto stack_owner = std::make_unique<ControllerStack>(setup, &scenario, so);
+  ControllerStack& stack = *stack_owner;
   locomotion::MpcClient& mpc_client = stack.mpc_client();
   mpc::MpcWorker& worker = stack.mpc_runtime().worker();
   locomotion::Controller& controller = stack.controller();

@@ -7,6 +7,7 @@
 
 #include <array>
 #include <cmath>
+#include <memory>
 #include <cstdio>
 #include <vector>
 
@@ -96,7 +97,9 @@ WalkRun RunWalk(double duration_s, AllocPerTick* observer) {
   so.duration_s = duration_s;
   so.initial_damping_s = 0.002;
   so.walk_after_stand = true;
-  ControllerStack stack(setup, &scenario, so);
+  // On the heap: the stack (controller, planner, MPC workspaces) is ~1 MB, too much for a frame under ASan.
+  const auto stack_owner = std::make_unique<ControllerStack>(setup, &scenario, so);
+  ControllerStack& stack = *stack_owner;
   sim::WorldConfig wc;
   wc.step_s = 1.0 / params.rate_hz;
   sim::World world(desc, wc);
