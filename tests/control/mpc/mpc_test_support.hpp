@@ -58,9 +58,7 @@ inline SrbdState StandingState(const core::ContactPlan& plan, const MpcConfig& c
 /// The library defaults, with the solver time limits disabled so that results are deterministic (lockstep).
 inline MpcConfig DeterministicConfig() {
   MpcConfig cfg;
-  cfg.solver.time_budget_s = 0.0;
-  cfg.solver.max_cpu_time_s = 0.0;
-  cfg.solver.late_after_s = 0.0;
+  DisableWallClockBudgets(&cfg.solver);  // the cold-start budgets too: under qemu-aarch64 a cold solve runs ~10x slower
   return cfg;
 }
 
