@@ -51,7 +51,7 @@ def modes(out):
 def strip_wall(d):
     if isinstance(d, dict):
         return {k: strip_wall(v) for k, v in d.items()
-                if k not in ("timing", "log", "latency_exceeded") and not k.endswith("_us") and not k.endswith("_ms")}
+                if k not in ("timing", "log", "latency_exceeded", "deadline_misses") and not k.endswith("_us") and not k.endswith("_ms")}
     return d
 
 
