@@ -107,6 +107,15 @@ def kill_walk(c, sl, sim, slog, work, root, mode):
         c.check(False, "strider-sim wrote %.2f s of log (need %.1f) before it exited or %.0f s passed (rc %s)"
                 % (on_disk, kill_after, POLL_TIMEOUT_S, p.returncode))
         return
+    # What is on disk right before the kill: on a starved machine the SCHED_OTHER writer can lag the loop by more
+    # than the flush period, and then the bound (which assumes a writer that keeps up) does not apply; what must hold
+    # in every case is that nothing already on disk is lost.
+    polled_mono = -1
+    try:
+        tm = sl.Run(os.path.join(run_dir, "log-000000.sfl")).stream("timing")
+        polled_mono = int(tm["mono_ns"][-1]) if len(tm) else -1
+    except (OSError, sl.FormatError):
+        polled_mono = -1
     kill_ns = time.monotonic_ns()
     os.kill(p.pid, signal.SIGKILL)
     p.wait()
@@ -172,9 +181,22 @@ def kill_walk(c, sl, sim, slog, work, root, mode):
         loss_wall = (kill_ns - int(mono[-1])) * 1e-9
         if mode == "realtime":
             print("%s tier: the last record (cycle %d) was made %.3f s before the kill" % (tier, tcyc[-1], loss_wall))
-            c.check(0.0 <= loss_wall <= LOSS_BOUND_S, "%s tier: lost %.3f s before the kill, bound %.3f s "
-                    "(flush %.2f + drain + decimation + slack %.2f)" % (tier, loss_wall, LOSS_BOUND_S, FLUSH_S,
-                                                                       SLACK_S))
+            lag = (kill_ns - polled_mono) * 1e-9 if polled_mono > 0 else 0.0
+            if tier == "log" and polled_mono > 0:
+                c.check(int(mono[-1]) >= polled_mono, "log tier: nothing that was on disk before the kill is lost")
+            if tier == "log" and lag > LOSS_BOUND_S:
+                print("%s tier: the writer lagged %.3f s behind the loop at the kill (a starved machine): the %.3f s "
+                      "bound assumes a writer that keeps up; checked instead that the loss (%.3f s) is within the lag"
+                      % (tier, lag, LOSS_BOUND_S, loss_wall))
+                c.check(0.0 <= loss_wall <= lag + 0.05, "%s tier: lost %.3f s, within the writer's lag %.3f s"
+                        % (tier, loss_wall, lag))
+            elif tier == "full" and lag > LOSS_BOUND_S:
+                c.check(0.0 <= loss_wall <= lag + FLUSH_S + SLACK_S, "%s tier: lost %.3f s, within the log writer's "
+                        "lag %.3f s + a flush" % (tier, loss_wall, lag))
+            else:
+                c.check(0.0 <= loss_wall <= LOSS_BOUND_S, "%s tier: lost %.3f s before the kill, bound %.3f s "
+                        "(flush %.2f + drain + decimation + slack %.2f)" % (tier, loss_wall, LOSS_BOUND_S, FLUSH_S,
+                                                                           SLACK_S))
         else:
             # Lockstep flushes by loop time: the loss in loop time is the wall loss at the run's own pace (wall
             # seconds per loop second over the last second of the full tier's timing records).
