@@ -10,6 +10,10 @@ find_package(ZLIB REQUIRED)
 strider_add_test(NAME log_sink_threads_test SRCS log_sink_threads_test.cpp ${LOG_PATH_SRCS}
                  LABELS unit threads DEPS strider::core ZLIB::ZLIB)
 target_compile_definitions(log_sink_threads_test PRIVATE STRIDER_HAVE_ZLIB=1)
+# [timing] The planner runtime: lockstep's modelled planner thread, and the real one (TSan: label threads), built
+# from its sources so the TSan build needs no runtime library.
+strider_add_test(NAME planner_runtime_test SRCS planner_runtime_test.cpp ${PROJECT_SOURCE_DIR}/firmware/runtime/planner_runtime.cpp
+                 LABELS unit threads DEPS strider::footstep strider::core)
 # [logs] The flight recorder: format round trip, torn and corrupt blocks, rotation, the budget over a modelled
 # 24 h, the free-space guard, write errors, fault windows, run directories (never overwriting).
 strider_add_test(NAME flight_recorder_test SRCS flight_recorder_test.cpp LABELS unit DEPS strider::runtime TIMEOUT 300)
