@@ -18,6 +18,8 @@ strider_add_test(NAME planner_runtime_test SRCS planner_runtime_test.cpp ${PROJE
 # 24 h, the free-space guard, write errors, fault windows, run directories (never overwriting).
 strider_add_test(NAME flight_recorder_test SRCS flight_recorder_test.cpp LABELS unit DEPS strider::runtime TIMEOUT 300)
 if(STRIDER_WITH_IPOPT)
+  # [timing] Lockstep's modelled MPC thread: latency from the solve's work, deferral, the newest snapshot wins.
+  strider_add_test(NAME mpc_runtime_test SRCS mpc_runtime_test.cpp LABELS unit DEPS strider::runtime)
   strider_add_test(NAME mpc_handoff_test SRCS mpc_handoff_test.cpp LABELS unit threads DEPS strider::mpc TIMEOUT 900)
 endif()
 if(STRIDER_WITH_ODE AND STRIDER_WITH_IPOPT)
