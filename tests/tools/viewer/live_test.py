@@ -191,7 +191,11 @@ def inside(a):
         # Bad telemetry: malformed, replayed, non-finite.
         for what in ("garbage_state", "replay_state", "nonfinite_state"):
             subprocess.run([a.inject, "--lcm-url", URL, "--what", what, "--count", "5"], check=True, timeout=10)
-        frames, links = ws.collect(1.0)
+        # The bridge reports its counters every 0.25 s; wait for them (bounded), not for a fixed time.
+        def counted(l):
+            r = l[-1]["state"]["rejected"] if l else {}
+            return all(r.get(k, 0) >= 5 for k in ("malformed", "replayed", "non_finite"))
+        frames, links = ws.collect(15.0, until=lambda f, l: counted(l))
         rej = links[-1]["state"]["rejected"] if links else {}
         check(rej.get("malformed", 0) == 5 and rej.get("replayed", 0) == 5 and rej.get("non_finite", 0) == 5,
               "telemetry rejected and counted: %s" % rej)
