@@ -44,7 +44,8 @@ def check_json(j, rate, duration):
             fail(f"{name}.histogram: expected {h['max_us']} bins of 1 us, got {len(h['counts'])}")
         if sum(h["counts"]) + h["overflow"] != s["count"]:
             fail(f"{name}.histogram: bins + overflow = {sum(h['counts']) + h['overflow']} != count {s['count']}")
-        if not (s["min"] <= s["p50"] <= s["p99"] <= s["p999"] <= s["max"] + 1):
+        # Percentiles are 1 us bin edges and min/max exact: p50 may sit up to one bin below min (min 19.1, p50 19).
+        if not (s["min"] - h["bin_us"] <= s["p50"] <= s["p99"] <= s["p999"] <= s["max"] + h["bin_us"]):
             fail(f"{name}: percentiles not ordered: {s}")
     expected = rate * duration
     if abs(j["periods"] - expected) > 2:
