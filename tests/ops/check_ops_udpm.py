@@ -20,16 +20,9 @@ import subprocess
 import sys
 import time
 
-URL = "udpm://239.255.76.67:7667?ttl=0"
-FAILS = []
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "support"))
+from udpm_netns import FAILS, URL, check, loopback_multicast, run_in_netns  # noqa: E402
 POS = re.compile(r"pos=\(([-\d.]+),([-\d.]+),([-\d.]+)\)")
-
-
-def check(ok, what):
-    print(("ok   " if ok else "FAIL ") + what, flush=True)
-    if not ok:
-        FAILS.append(what)
-    return ok
 
 
 def run(args, timeout=60):
@@ -67,11 +60,9 @@ class Ctl:
 
 
 def inside(a):
-    for cmd in (["ip", "link", "set", "lo", "up"], ["ip", "link", "set", "lo", "multicast", "on"],
-                ["ip", "route", "add", "239.0.0.0/8", "dev", "lo"]):
-        if subprocess.run(cmd).returncode != 0:
-            print("ops_udpm: SKIP: cannot set up multicast on lo in the namespace (%s)" % " ".join(cmd))
-            return 77
+    skipped = loopback_multicast("ops_udpm")
+    if skipped is not None:
+        return skipped
     os.makedirs(a.work, exist_ok=True)
     key, other, out = (os.path.join(a.work, n) for n in ("robot.key", "other.key", "run"))
     for f in (key, other):
@@ -165,10 +156,7 @@ def main():
     a = p.parse_args()
     if a.inside:
         return inside(a)
-    if subprocess.run(["unshare", "-n", "true"], stderr=subprocess.DEVNULL).returncode != 0:
-        print("ops_udpm: SKIP: cannot create a network namespace (unshare -n needs root or user namespaces)")
-        return 77
-    return subprocess.run(["unshare", "-n", sys.executable, os.path.abspath(__file__), "--inside"] + sys.argv[1:]).returncode
+    return run_in_netns("ops_udpm", __file__, sys.argv[1:])
 
 
 if __name__ == "__main__":

@@ -22,15 +22,8 @@ import subprocess
 import sys
 import time
 
-URL = "udpm://239.255.76.67:7667?ttl=0"
-FAILS = []
-
-
-def check(ok, what):
-    print(("ok   " if ok else "FAIL ") + what, flush=True)
-    if not ok:
-        FAILS.append(what)
-    return ok
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "../..", "support"))
+from udpm_netns import FAILS, URL, check, loopback_multicast, run_in_netns  # noqa: E402
 
 
 class Ws:
@@ -110,11 +103,9 @@ def start_view(a, key, extra=()):
 
 
 def inside(a):
-    for cmd in (["ip", "link", "set", "lo", "up"], ["ip", "link", "set", "lo", "multicast", "on"],
-                ["ip", "route", "add", "239.0.0.0/8", "dev", "lo"]):
-        if subprocess.run(cmd).returncode != 0:
-            print("viewer_live: SKIP: cannot set up multicast on lo (%s)" % " ".join(cmd))
-            return 77
+    skipped = loopback_multicast("viewer_live")
+    if skipped is not None:
+        return skipped
     os.makedirs(a.work, exist_ok=True)
     key, other = os.path.join(a.work, "robot.key"), os.path.join(a.work, "other.key")
     for f in (key, other):
@@ -247,11 +238,7 @@ def main():
     a = p.parse_args()
     if a.inside:
         return inside(a)
-    if subprocess.run(["unshare", "-n", "true"], stderr=subprocess.DEVNULL).returncode != 0:
-        print("viewer_live: SKIP: cannot create a network namespace (unshare -n needs root or user namespaces)")
-        return 77
-    return subprocess.run(["unshare", "-n", sys.executable, os.path.abspath(__file__), "--inside"]
-                          + sys.argv[1:]).returncode
+    return run_in_netns("viewer_live", __file__, sys.argv[1:])
 
 
 if __name__ == "__main__":
