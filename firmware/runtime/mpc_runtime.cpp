@@ -9,35 +9,32 @@
 namespace strider::firmware {
 
 void LockstepMpcClient::Submit(const mpc::MpcInput& input) noexcept {
-  if (has_waiting_) ++counts_.superseded;  // the worker would take the newest snapshot
-  waiting_ = input;
-  has_waiting_ = true;
-  if (input.state.t + 1e-9 < busy_until_) ++counts_.deferred;
+  if (!thread_.Submit(input, input.state.t)) ++counts_.deferred;
   StartIfFree(input.state.t);
 }
 
 void LockstepMpcClient::StartIfFree(double t) noexcept {
-  if (!has_waiting_ || t + 1e-9 < busy_until_) return;
-  has_waiting_ = false;
+  const mpc::MpcInput* job = thread_.Take(t);
+  if (job == nullptr) return;
+  core::MpcPlan& out = thread_.pending();
   // The solver throws only on programming errors (config validated at init); keep the previous plan if it does.
   // The solve stands in for the MPC worker thread: its (Ipopt) allocations are not the RT loop's.
   const ScopedAllocPause pause;
   core::Status st = core::Status::kSolverFailure;
   inline_.Start();
   try {
-    st = solver_.Solve(waiting_, &pending_);
+    st = solver_.Solve(*job, &out);
   } catch (const std::exception&) {
     st = core::Status::kSolverFailure;
-    pending_.seq = 0;
+    out.seq = 0;
   }
   (void)inline_.Stop();
   ++solves_;
-  last_ms_ = pending_.solve_ms;
-  last_iterations_ = pending_.iterations;
-  last_latency_ms_ = latency_.Ms(pending_.work);
-  busy_until_ = t + last_latency_ms_ * 1e-3;
+  last_ms_ = out.solve_ms;
+  last_iterations_ = out.iterations;
+  last_latency_ms_ = latency_.Ms(out.work);
   if (st != core::Status::kOk && st != core::Status::kIterationLimit) ++failures_;
-  switch (pending_.outcome) {
+  switch (out.outcome) {
     case core::MpcOutcome::kOptimal: ++counts_.optimal; break;
     case core::MpcOutcome::kAcceptable: ++counts_.acceptable; break;
     case core::MpcOutcome::kCapped: ++counts_.capped; break;
@@ -45,22 +42,17 @@ void LockstepMpcClient::StartIfFree(double t) noexcept {
     case core::MpcOutcome::kNone: break;
   }
   // The first solve is the cold initialisation during the stand phase: no footstep depends on it yet.
-  if (solves_ > 1 && pending_.solve_ms > deadline_s_ * 1e3) ++misses_;
-  if (solves_ > 1 && pending_.solve_ms > last_latency_ms_) ++counts_.latency_exceeded;
+  if (solves_ > 1 && out.solve_ms > deadline_s_ * 1e3) ++misses_;
+  if (solves_ > 1 && out.solve_ms > last_latency_ms_) ++counts_.latency_exceeded;
   if (records_.size() < records_.capacity())
-    records_.push_back({waiting_.state.t, t, pending_.solve_ms, last_latency_ms_, pending_.work, pending_.outcome});
-  if (pending_.seq == 0) return;  // rejected input: nothing to publish
-  has_pending_ = true;
-  pending_visible_at_ = busy_until_;
+    records_.push_back({job->state.t, t, out.solve_ms, last_latency_ms_, out.work, out.outcome});
+  thread_.Started(t, last_latency_ms_ * 1e-3, out.seq != 0);  // a rejected input publishes nothing
 }
 
 const core::MpcPlan& LockstepMpcClient::Latest(double t) noexcept {
-  if (has_pending_ && t + 1e-9 >= pending_visible_at_) {
-    current_ = pending_;
-    has_pending_ = false;
-  }
+  const core::MpcPlan& plan = thread_.Latest(t);
   StartIfFree(t);  // a snapshot that waited for the previous solve
-  return current_;
+  return plan;
 }
 
 locomotion::MpcOutcomeCounts ThreadedMpcClient::outcomes() const noexcept {

@@ -14,6 +14,7 @@
 #include "control/mpc/mpc_solver.hpp"
 #include "control/mpc/mpc_worker.hpp"
 #include "control/locomotion/mpc_client.hpp"
+#include "firmware/runtime/modelled_thread.hpp"
 #include "firmware/runtime/thread_cpu_clock.hpp"
 
 namespace strider::firmware {
@@ -47,7 +48,11 @@ class LockstepMpcClient final : public locomotion::MpcClient {
   bool solves_inline() const noexcept override { return true; }
   double TakeInlineUs() noexcept override { return inline_.TakeWallUs(); }
   double TakeInlineCpuUs() noexcept override { return inline_.TakeCpuUs(); }
-  locomotion::MpcOutcomeCounts outcomes() const noexcept override { return counts_; }
+  locomotion::MpcOutcomeCounts outcomes() const noexcept override {
+    locomotion::MpcOutcomeCounts c = counts_;
+    c.superseded = thread_.superseded();
+    return c;
+  }
   /// Modelled latency of the most recent solve [ms].
   double last_latency_ms() const noexcept { return last_latency_ms_; }
   /// The first `capacity` solves (reserved at construction; none recorded beyond it).
@@ -59,13 +64,7 @@ class LockstepMpcClient final : public locomotion::MpcClient {
   mpc::MpcSolver& solver_;
   locomotion::MpcLatencyModel latency_;
   double deadline_s_;
-  core::MpcPlan current_{};
-  core::MpcPlan pending_{};
-  bool has_pending_ = false;
-  double pending_visible_at_ = 0.0;
-  mpc::MpcInput waiting_{};   ///< snapshot submitted while the modelled solver was busy
-  bool has_waiting_ = false;
-  double busy_until_ = -1e300;  ///< modelled end of the solve in flight [s]
+  ModelledSolverThread<mpc::MpcInput, core::MpcPlan> thread_;
   std::uint64_t solves_ = 0, failures_ = 0, misses_ = 0;
   locomotion::MpcOutcomeCounts counts_{};
   double last_ms_ = 0.0, last_latency_ms_ = 0.0;

@@ -24,25 +24,24 @@ double Solve(PlannerSolver& solver, const locomotion::PlannerRequest& rq, locomo
 // ---- Lockstep ----------------------------------------------------------------------------------------------------
 
 void LockstepPlannerClient::Submit(const locomotion::PlannerRequest& request) noexcept {
-  if (has_waiting_) ++counts_.superseded;  // the planner thread would take the newest request
-  waiting_ = request;
-  has_waiting_ = true;
+  (void)thread_.Submit(request, request.t);
   StartIfFree(request.t);
 }
 
 void LockstepPlannerClient::StartIfFree(double t) noexcept {
-  if (!has_waiting_ || t + 1e-9 < busy_until_) return;
-  has_waiting_ = false;
+  const locomotion::PlannerRequest* job = thread_.Take(t);
+  if (job == nullptr) return;
+  locomotion::PlannerReply& out = thread_.pending();
   inline_.Start();
-  const double us = Solve(solver_, waiting_, &pending_);
+  const double us = Solve(solver_, *job, &out);
   (void)inline_.Stop();
   ++counts_.solves;
-  const double modelled_us = latency_.Us(pending_.result);
+  const double modelled_us = latency_.Us(out.result);
   if (us > modelled_us) ++counts_.latency_exceeded;
-  busy_until_ = t + modelled_us * 1e-6;
+  thread_.Started(t, modelled_us * 1e-6, true);
   if (records_.size() < records_.capacity())
-    records_.push_back({waiting_.t, t, us, modelled_us, pending_.result.iterations, pending_.result.inner_iterations,
-                        pending_.result.safe});
+    records_.push_back({job->t, t, us, modelled_us, out.result.iterations, out.result.inner_iterations,
+                        out.result.safe});
   // Hardest-requests capture: fill, then replace the smallest modelled latency (a copy only when it is beaten).
   int slot = num_captured_ < kCaptured ? num_captured_++ : -1;
   if (slot < 0) {
@@ -53,18 +52,14 @@ void LockstepPlannerClient::StartIfFree(double t) noexcept {
     if (modelled_us > captured_[static_cast<std::size_t>(smallest)].modelled_us) slot = smallest;
   }
   if (slot >= 0)
-    captured_[static_cast<std::size_t>(slot)] = {waiting_, us, modelled_us, pending_.result.iterations,
-                                                 pending_.result.inner_iterations, pending_.result.safe};
-  has_pending_ = true;
+    captured_[static_cast<std::size_t>(slot)] = {*job, us, modelled_us, out.result.iterations,
+                                                 out.result.inner_iterations, out.result.safe};
 }
 
 const locomotion::PlannerReply& LockstepPlannerClient::Latest(double t) noexcept {
-  if (has_pending_ && t + 1e-9 >= busy_until_) {
-    current_ = pending_;
-    has_pending_ = false;
-  }
+  const locomotion::PlannerReply& reply = thread_.Latest(t);
   StartIfFree(t);
-  return current_;
+  return reply;
 }
 
 // ---- Threaded ----------------------------------------------------------------------------------------------------

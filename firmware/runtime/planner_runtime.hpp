@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "control/core/triple_buffer.hpp"
+#include "firmware/runtime/modelled_thread.hpp"
 #include "firmware/runtime/thread_cpu_clock.hpp"
 #include "control/locomotion/planner_client.hpp"
 
@@ -52,7 +53,11 @@ class LockstepPlannerClient final : public locomotion::PlannerClient {
   bool solves_inline() const noexcept override { return true; }
   double TakeInlineUs() noexcept override { return inline_.TakeWallUs(); }
   double TakeInlineCpuUs() noexcept override { return inline_.TakeCpuUs(); }
-  locomotion::PlannerCounts counts() const noexcept override { return counts_; }
+  locomotion::PlannerCounts counts() const noexcept override {
+    locomotion::PlannerCounts c = counts_;
+    c.superseded = thread_.superseded();
+    return c;
+  }
   /// The first `capacity` solves (reserved at construction).
   const std::vector<LockstepPlanRecord>& records() const noexcept { return records_; }
   static constexpr int kCaptured = 8;
@@ -66,11 +71,7 @@ class LockstepPlannerClient final : public locomotion::PlannerClient {
 
   PlannerSolver& solver_;
   locomotion::PlannerLatencyModel latency_;
-  locomotion::PlannerRequest waiting_{};
-  bool has_waiting_ = false;
-  locomotion::PlannerReply pending_{}, current_{};
-  bool has_pending_ = false;
-  double busy_until_ = -1e300;  ///< modelled end of the solve in flight [s]
+  ModelledSolverThread<locomotion::PlannerRequest, locomotion::PlannerReply> thread_;
   InlineSolveTime inline_;
   locomotion::PlannerCounts counts_{};
   std::vector<LockstepPlanRecord> records_;
