@@ -24,6 +24,7 @@ class ModelledSolverThread {
   /// nullptr.
   const Job* Take(double t) noexcept {
     if (!has_waiting_ || t + kEps < busy_until_) return nullptr;
+    Reveal(t);  // the job before has ended: its result is out before pending() is reused for this one
     has_waiting_ = false;
     return &waiting_;
   }
@@ -35,15 +36,19 @@ class ModelledSolverThread {
   }
   /// The newest result visible at t (the default-constructed Result before the first).
   const Result& Latest(double t) noexcept {
-    if (has_pending_ && t + kEps >= busy_until_) {
-      current_ = pending_;
-      has_pending_ = false;
-    }
+    Reveal(t);
     return current_;
   }
   std::uint64_t superseded() const noexcept { return superseded_; }
 
  private:
+  void Reveal(double t) noexcept {
+    if (has_pending_ && t + kEps >= busy_until_) {
+      current_ = pending_;
+      has_pending_ = false;
+    }
+  }
+
   static constexpr double kEps = 1e-9;
   Job waiting_{};
   bool has_waiting_ = false;

@@ -81,6 +81,20 @@ TEST(PlannerRuntimeTest, LockstepRequestsWaitWhileBusyAndTheNewestWins) {
   EXPECT_EQ(client.counts().solves, 2u);
 }
 
+TEST(PlannerRuntimeTest, LockstepReplyThatEndsInTheTickOfTheNextRequestIsNotLost) {
+  // The next request arrives in the very tick the previous solve ends (Submit before Latest in that tick): the
+  // finished reply is published, as the real thread published it before taking the new request.
+  const auto solver = Solver();
+  LockstepPlannerClient client(*solver, locomotion::PlannerLatencyModel{});
+  client.Submit(Request(1, 0.0));
+  const double l1 = client.records()[0].modelled_us * 1e-6;
+  client.Submit(Request(2, l1));
+  ASSERT_EQ(client.counts().solves, 2u);
+  EXPECT_EQ(client.Latest(l1).id, 1u);
+  const double l2 = client.records()[1].modelled_us * 1e-6;
+  EXPECT_EQ(client.Latest(l1 + l2).id, 2u);
+}
+
 TEST(PlannerRuntimeTest, ThreadedClientSolvesInItsOwnThreadAndPublishesTheNewest) {
   const auto solver = Solver();
   ThreadedPlannerClient client(*solver);
