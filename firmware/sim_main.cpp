@@ -99,6 +99,8 @@ class SimObserver final : public TickObserver {
     max_est_error_ = std::max(max_est_error_, (est - gt.q.head<3>()).norm());
     if (mode == Mode::kWalk) walked_ = true;
     final_base_ = gt.q.head<3>();
+    final_base_est_ = est;
+    final_yaw_ = std::atan2(2.0 * (qb.w() * qb.z() + qb.x() * qb.y()), 1.0 - 2.0 * (qb.y() * qb.y() + qb.z() * qb.z()));
   }
   const core::RobotState* Truth() noexcept override { return use_truth_ ? &truth_state_ : nullptr; }
 
@@ -128,6 +130,8 @@ class SimObserver final : public TickObserver {
   }
   double max_estimation_error() const { return max_est_error_; }
   const core::Vec3& final_base() const { return final_base_; }
+  double final_yaw() const { return final_yaw_; }
+  const core::Vec3& final_base_est() const { return final_base_est_; }
 
  private:
   sim::World& world_;
@@ -143,6 +147,8 @@ class SimObserver final : public TickObserver {
   std::vector<int> mpc_iterations_;
   double max_est_error_ = 0.0;
   core::Vec3 final_base_ = core::Vec3::Zero();
+  double final_yaw_ = 0.0;
+  core::Vec3 final_base_est_ = core::Vec3::Zero();
 };
 
 /// Real-time pacing of the simulation: loop time is the wall clock; SleepUntil() first steps the world up to the
@@ -530,7 +536,28 @@ int Main(int argc, char** argv) {
   j.Number("min_obstacle_clearance_m", scenario.obstacles.empty() ? std::numeric_limits<double>::quiet_NaN() : world.min_clearance());
   const core::Vec3 b = observer.final_base();
   j.Numbers("base_final_xyz", {b.x(), b.y(), b.z()});
-  j.Bool("goal_reached", observer.goal_reached());
+  const locomotion::WalkStatus& ws = stack.controller().walk_status();
+  bool goal_reached = observer.goal_reached();
+  if (scenario.walk.goal) {
+    // Goal form: the true base within the goal tolerance of the goal pose, the walk over, standing.
+    const core::Vec3& g = *scenario.walk.goal;
+    const double err_m = std::hypot(b.x() - g.x(), b.y() - g.y());
+    const double err_rad = std::remainder(observer.final_yaw() - g.z(), 2.0 * M_PI);
+    const bool reached = !observer.fell() && ws.phase == locomotion::WalkPhase::kIdle && !ws.goal_unreachable &&
+                         err_m <= locomotion::kGoalTolerance_m && std::fabs(err_rad) <= locomotion::kGoalTolerance_rad;
+    goal_reached = reached;
+    j.Bool("goal_reached", reached);
+    j.Numbers("goal", {g.x(), g.y(), g.z()});
+    j.Number("goal_error_m", err_m);
+    j.Number("goal_error_rad", err_rad);
+    // The same for the estimated base (what the controller steers by: the difference is odometry drift).
+    const core::Vec3 be = observer.final_base_est();
+    j.Number("goal_error_est_m", std::hypot(be.x() - g.x(), be.y() - g.y()));
+    j.Bool("goal_unreachable", ws.goal_unreachable);
+  } else {
+    j.Bool("goal_reached", observer.goal_reached());
+  }
+  j.Integer("steps_taken", ws.steps_taken);
   LoopTimingJson(j, st, &observer.mpc_ms());
   MpcJson(j, mpc_client, setup.params.mpc_latency, observer.mpc_iterations_quantile(0.5),
           observer.mpc_iterations_quantile(0.99));
@@ -555,7 +582,7 @@ int Main(int argc, char** argv) {
   if (!cli.on("--quiet")) {
     std::printf("strider-sim: %s after %.2f s: fell=%s goal_reached=%s collisions=%d mpc solves=%llu failures=%llu\n",
                 rc == 0 ? "finished" : "FAULT", world.time(), observer.fell() ? "true" : "false",
-                observer.goal_reached() ? "true" : "false", world.collision_count(),
+                goal_reached ? "true" : "false", world.collision_count(),
                 static_cast<unsigned long long>(mpc_client.solves()),
                 static_cast<unsigned long long>(mpc_client.failures()));
     // The 3D replay (tools/viewer), when this is a source tree.

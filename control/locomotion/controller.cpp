@@ -120,6 +120,8 @@ core::Status Controller::Start(const TickInput& in) {
   const Eigen::Matrix3d R = q_WB.toRotationMatrix();
   const Vec3 mid = 0.5 * (R * e.p_BF[0] + R * e.p_BF[1]);
   const Vec3 p_WB(-mid.x(), -mid.y(), -mid.z());
+  // Where the base stands over its stance (the goal of a walk is the base's pose; its footsteps need the stance's).
+  base_to_stance_B_ = (R.transpose() * (-p_WB)).head<2>();  // the stance midpoint is the origin
   const core::Status s = estimator_.Reset(e, p_WB, Vec3::Zero());
   if (s != core::Status::kOk) return s;
   // Standing plan until a walk is set: both feet where they are, forever.
@@ -179,72 +181,199 @@ core::Status Controller::SetWalk(const footstep::NominalParams& walk) {
   return core::Status::kOk;
 }
 
+void Controller::ScheduleGoal(const WalkCommand& walk, double start_s) {
+  if (walk.kind != WalkCommand::Kind::kGoal || !walk.goal.allFinite() || !std::isfinite(start_s) || start_s < 0.0)
+    throw core::ConfigError("walk.goal: needs a finite goal [x, y, yaw] and start_s >= 0");
+  if (!(walk.step_time_s > 3.0 * p_.mpc.dt) || walk.step_time_s > 3.0)
+    throw core::ConfigError("walk.step_time_s = " + std::to_string(walk.step_time_s) + " must be in (" +
+                            std::to_string(3.0 * p_.mpc.dt) + ", 3] s (double stance + at least one node)");
+  if (!(walk.max_step_length_m >= 0.05) || walk.max_step_length_m > goal_gait_.reach.x_max_m)
+    throw core::ConfigError("walk.max_step_length_m = " + std::to_string(walk.max_step_length_m) +
+                            " must be in [0.05, " + std::to_string(goal_gait_.reach.x_max_m) + "] m");
+  scheduled_goal_ = walk;
+  scheduled_goal_s_ = start_s;
+  goal_scheduled_ = true;
+}
+
+void Controller::ResetStance() noexcept {
+  core::ContactPlan st{};
+  st.count = 2;
+  for (int f = 0; f < 2; ++f) {
+    core::Contact c{};
+    for (int k = 0; k < nominal_.count; ++k)
+      if (nominal_.contact[static_cast<std::size_t>(k)].foot == f) c = nominal_.contact[static_cast<std::size_t>(k)];
+    c.foot = static_cast<std::uint8_t>(f);
+    c.p_WS.head<2>() = tel_.foot[static_cast<std::size_t>(f)].head<2>();
+    c.t_touchdown = -kInf;
+    c.t_liftoff = kInf;
+    st.contact[static_cast<std::size_t>(f)] = c;
+  }
+  st.seq = nominal_.seq + 1;
+  st.swing_height = p_.swing_height_m;
+  nominal_ = st;
+}
+
+void Controller::StopAtNextTouchdown(double t) noexcept {
+  // End the plan at the first touchdown after t: that foot and the other one's current contact stay for good.
+  for (core::ContactPlan* plan : {&nominal_, &planned_}) {
+    int last = -1;
+    for (int k = 0; k < plan->count; ++k)
+      if (plan->contact[static_cast<std::size_t>(k)].t_touchdown > t) {
+        last = k;
+        break;
+      }
+    if (last < 0) continue;
+    plan->count = last + 1;
+    for (int k = 0; k <= last; ++k) {
+      core::Contact& ct = plan->contact[static_cast<std::size_t>(k)];
+      if (ct.t_liftoff > plan->contact[static_cast<std::size_t>(last)].t_touchdown) ct.t_liftoff = kInf;
+    }
+    plan->contact[static_cast<std::size_t>(last)].t_liftoff = kInf;
+    for (int k = last + 1; k < core::kMaxContacts; ++k) plan->contact[static_cast<std::size_t>(k)] = core::Contact{};
+    ++plan->seq;
+  }
+  ++walk_seq_;
+  goal_walk_ = false;
+  walk_status_.phase = WalkPhase::kStopping;
+}
+
 core::Status Controller::Command(const WalkCommand& c, double t) noexcept {
   using Kind = WalkCommand::Kind;
   if (!std::isfinite(t) || !c.goal.allFinite() || !c.velocity.allFinite() || !std::isfinite(c.step_time_s) ||
-      !std::isfinite(c.max_step_length_m) || !std::isfinite(c.timeout_s))
+      !std::isfinite(c.max_step_length_m) || !std::isfinite(c.timeout_s) || c.max_steps < 0 || c.timeout_s < 0.0)
     return core::Status::kInvalidInput;
   const bool both_down = walk_status_.phase == WalkPhase::kIdle;
   if (c.kind == Kind::kStop) {
     if (walk_status_.phase != WalkPhase::kWalking) return core::Status::kOk;  // nothing under way: already stopped
-    // End the plan at the first touchdown after t: that foot and the other one's current contact stay for good.
-    for (core::ContactPlan* plan : {&nominal_, &planned_}) {
-      int last = -1;
-      for (int k = 0; k < plan->count; ++k)
-        if (plan->contact[static_cast<std::size_t>(k)].t_touchdown > t) {
-          last = k;
-          break;
-        }
-      if (last < 0) continue;
-      plan->count = last + 1;
-      for (int k = 0; k <= last; ++k) {
-        core::Contact& ct = plan->contact[static_cast<std::size_t>(k)];
-        if (ct.t_liftoff > plan->contact[static_cast<std::size_t>(last)].t_touchdown) ct.t_liftoff = kInf;
-      }
-      plan->contact[static_cast<std::size_t>(last)].t_liftoff = kInf;
-      for (int k = last + 1; k < core::kMaxContacts; ++k) plan->contact[static_cast<std::size_t>(k)] = core::Contact{};
-      ++plan->seq;
-    }
-    ++walk_seq_;
-    walk_status_.phase = WalkPhase::kStopping;
+    StopAtNextTouchdown(t);
     ++walk_status_.commands;
     return core::Status::kOk;
   }
   if (c.kind != Kind::kGoal && c.kind != Kind::kVelocity) return core::Status::kInvalidInput;
+  if (!(c.step_time_s > 3.0 * p_.mpc.dt) || c.step_time_s > 3.0) return core::Status::kInvalidInput;
   if (!both_down) return core::Status::kWouldBlock;
-  // A straight walk from the measured stance: toward the goal point, or along the commanded velocity.
-  const Vec3 mid = 0.5 * (tel_.foot[0] + tel_.foot[1]);
-  const double heading = Yaw(Eigen::AngleAxisd(nominal_.contact[0].yaw, Vec3::UnitZ()).toRotationMatrix());
+  ResetStance();
+  if (c.kind == Kind::kGoal) {
+    // Footsteps from the measured stance to the goal pose, regenerated at every touchdown (ContinueGoalWalk).
+    footstep::GoalGaitParams g;
+    g.step_time_s = c.step_time_s;
+    g.double_stance_s = 2.0 * p_.mpc.dt;
+    if (!(c.max_step_length_m >= 0.05)) return core::Status::kInvalidInput;
+    g.max_forward_m = std::min(c.max_step_length_m, g.reach.x_max_m);
+    g.ground_z_m = 0.0;
+    if (footstep::ValidateGoalGait(g) != core::Status::kOk) return core::Status::kInvalidInput;
+    const core::Contact& left = nominal_.contact[core::kLeft];
+    const core::Contact& right = nominal_.contact[core::kRight];
+    const std::uint8_t first = footstep::FirstSwingFoot(left, right, c.goal);
+    // One node from now, on the MPC's node grid (which the grid of snapshots then follows).
+    const double t0 = std::max(next_mpc_t_, t) + p_.mpc.dt;
+    core::ContactPlan plan;
+    footstep::GoalPlanInfo info;
+    const double cg = std::cos(c.goal.z()), sg = std::sin(c.goal.z());
+    const Vec3 stance_goal(c.goal.x() + cg * base_to_stance_B_.x() - sg * base_to_stance_B_.y(),
+                           c.goal.y() + sg * base_to_stance_B_.x() + cg * base_to_stance_B_.y(), c.goal.z());
+    if (footstep::GoalPlan(g, first == core::kLeft ? left : right, first == core::kLeft ? right : left, t0,
+                           stance_goal, &plan, &info) != core::Status::kOk)
+      return core::Status::kInvalidInput;
+    stance_goal_ = stance_goal;
+    walk_status_.goal = c.goal;
+    walk_status_.goal_unreachable = false;
+    walk_status_.goal_steps = 0;
+    walk_status_.active = c.kind;
+    ++walk_status_.commands;
+    goal_gait_ = g;
+    goal_cmd_ = c;
+    goal_t0_ = t;
+    goal_steps_at_start_ = walk_status_.steps_taken;
+    // Step limit: the command's, else twice turn-walk-turn from here plus 16.
+    const Vec3 mid = 0.5 * (left.p_WS + right.p_WS);
+    const double d = std::hypot(c.goal.x() - mid.x(), c.goal.y() - mid.y());
+    const double bearing = d > 1e-6 ? std::atan2(c.goal.y() - mid.y(), c.goal.x() - mid.x()) : c.goal.z();
+    const double n_est = (std::fabs(footstep::WrapAngle(bearing - left.yaw)) +
+                          std::fabs(footstep::WrapAngle(c.goal.z() - bearing))) / g.max_turn_rad +
+                         d / g.max_forward_m;
+    goal_max_steps_ = c.max_steps > 0 ? c.max_steps : static_cast<int>(2.0 * n_est) + 16;
+    if (info.steps == 0) {  // already there
+      walk_status_.goal_reached = true;
+      walk_status_.active = Kind::kNone;
+      goal_walk_ = false;
+      return core::Status::kOk;
+    }
+    walk_status_.goal_reached = false;
+    plan.seq = nominal_.seq + 1;
+    plan.swing_height = p_.swing_height_m;
+    nominal_ = plan;
+    planned_ = plan;
+    ++walk_seq_;
+    walking_ = true;
+    goal_walk_ = true;
+    walk_status_.phase = WalkPhase::kWalking;
+    const double k = std::ceil((next_mpc_t_ - t0) / p_.mpc.dt - 1e-9);
+    next_mpc_t_ = t0 + k * p_.mpc.dt;
+    return core::Status::kOk;
+  }
+  // A straight walk from the measured stance along the commanded velocity.
+  const double heading = nominal_.contact[0].yaw;
   footstep::NominalParams w;
   w.step_time_s = c.step_time_s;
   w.double_stance_s = 2.0 * p_.mpc.dt;
-  if (!(w.step_time_s > w.double_stance_s + p_.mpc.dt) || w.step_time_s > 3.0) return core::Status::kInvalidInput;
   w.step_width_m = (tel_.foot[0] - tel_.foot[1]).head<2>().norm();
-  if (c.kind == Kind::kGoal) {
-    const double dist = std::hypot(c.goal.x() - mid.x(), c.goal.y() - mid.y());
-    w.start_yaw_rad = footstep::HeadingToGoal(mid.x(), mid.y(), c.goal.x(), c.goal.y(), heading);
-    w.step_length_m = std::min(c.max_step_length_m, 0.2);
-    w.steps = dist > kGoalTolerance_m ? footstep::StepsToGoal(dist, w.step_length_m) : 0;
-    if (w.steps < 0 || w.steps + 2 > core::kMaxContacts) return core::Status::kInvalidInput;
-    walk_status_.goal = c.goal;
-    walk_status_.goal_reached = false;
-    walk_status_.goal_unreachable = false;
-  } else {
-    const double v = c.velocity.head<2>().norm();
-    w.start_yaw_rad = heading + std::atan2(c.velocity.y(), c.velocity.x());
-    w.step_length_m = std::min(v * c.step_time_s, c.max_step_length_m);
-    w.steps = core::kMaxContacts - 2;
-  }
+  const double v = c.velocity.head<2>().norm();
+  w.start_yaw_rad = heading + std::atan2(c.velocity.y(), c.velocity.x());
+  w.step_length_m = std::min(v * c.step_time_s, c.max_step_length_m);
+  w.steps = core::kMaxContacts - 2;
   // Start on the MPC's node grid, one node from now.
-  w.start_s = next_mpc_t_ + p_.mpc.dt;
-  nominal_.contact[0].p_WS = tel_.foot[0];
-  nominal_.contact[1].p_WS = tel_.foot[1];
+  w.start_s = std::max(next_mpc_t_, t) + p_.mpc.dt;
   const core::Status s = SetWalk(w);
   if (s != core::Status::kOk) return s;
+  goal_walk_ = false;
   walk_status_.active = c.kind;
   walk_status_.phase = WalkPhase::kWalking;
   ++walk_status_.commands;
   return core::Status::kOk;
+}
+
+void Controller::ContinueGoalWalk(int foot, double t) noexcept {
+  if (!goal_walk_ || walk_status_.phase != WalkPhase::kWalking) return;
+  int k = -1;  // the contact that just landed
+  for (int j = 0; j < nominal_.count; ++j) {
+    const core::Contact& c = nominal_.contact[static_cast<std::size_t>(j)];
+    if (c.foot == foot && c.t_touchdown <= t + 1e-9 && t < c.t_liftoff) k = j;
+  }
+  int o = -1;  // the other foot's stance contact
+  for (int j = 0; j < k; ++j)
+    if (nominal_.contact[static_cast<std::size_t>(j)].foot != foot) o = j;
+  if (k < 0 || o < 0) return;
+  walk_status_.goal_steps = walk_status_.steps_taken - goal_steps_at_start_;
+  const bool over_steps = walk_status_.goal_steps >= goal_max_steps_;
+  const bool over_time = goal_cmd_.timeout_s > 0.0 && t - goal_t0_ > goal_cmd_.timeout_s;
+  core::ContactPlan plan;
+  footstep::GoalPlanInfo info;
+  if (over_steps || over_time ||
+      footstep::GoalPlan(goal_gait_, nominal_.contact[static_cast<std::size_t>(o)],
+                         nominal_.contact[static_cast<std::size_t>(k)],
+                         nominal_.contact[static_cast<std::size_t>(k)].t_touchdown, stance_goal_, &plan,
+                         &info) != core::Status::kOk) {
+    StopAtNextTouchdown(t);  // give up: stand at the next touchdown
+    walk_status_.goal_unreachable = true;
+    return;
+  }
+  plan.seq = nominal_.seq + 1;
+  plan.swing_height = p_.swing_height_m;
+  // Until the planner's next reply, the planned contacts that survive keep the planner's positions.
+  const core::ContactPlan& old = planned_;
+  core::ContactPlan next = plan;
+  for (int j = 2; j < next.count; ++j) {
+    core::Contact& c = next.contact[static_cast<std::size_t>(j)];
+    for (int i = 0; i < old.count; ++i) {
+      const core::Contact& q = old.contact[static_cast<std::size_t>(i)];
+      if (q.foot == c.foot && std::fabs(q.t_touchdown - c.t_touchdown) <= 1e-6) c.p_WS.head<2>() = q.p_WS.head<2>();
+    }
+  }
+  next.seq = planned_.seq + 1;
+  nominal_ = plan;
+  planned_ = next;
+  ++walk_seq_;  // planner replies in flight were for the old sequence
 }
 
 void Controller::UpdateWalkStatus(double t) noexcept {
@@ -254,8 +383,10 @@ void Controller::UpdateWalkStatus(double t) noexcept {
   w.goal_distance_m = std::hypot(w.goal.x() - base.x(), w.goal.y() - base.y());
   const core::Quat q_WB(state_.q(6), state_.q(3), state_.q(4), state_.q(5));
   w.goal_yaw_error_rad = std::remainder(w.goal.z() - Yaw(q_WB.toRotationMatrix()), 2.0 * M_PI);
+  if (w.active == WalkCommand::Kind::kGoal) w.goal_steps = w.steps_taken - goal_steps_at_start_;
   if (w.phase != WalkPhase::kIdle && t >= w.walk_end_s) {
     w.phase = WalkPhase::kIdle;
+    goal_walk_ = false;
     if (w.active == WalkCommand::Kind::kGoal)
       w.goal_reached = w.goal_distance_m <= kGoalTolerance_m && std::fabs(w.goal_yaw_error_rad) <= kGoalTolerance_rad;
     w.active = WalkCommand::Kind::kNone;
@@ -354,6 +485,7 @@ void Controller::FillReference(double t, const core::MpcPlan* plan, wbc::WbcRefe
                              core::Status::kOk;
   const double mass = model_.total_mass();
   int n_stance = 0;
+  int landed = -1;
   for (int f = 0; f < 2; ++f) {
     const auto i = static_cast<std::size_t>(f);
     const Vec3 p_now = data_.FramePose(sole[i]).p;
@@ -361,6 +493,7 @@ void Controller::FillReference(double t, const core::MpcPlan* plan, wbc::WbcRefe
     if (ft.touched_down) {
       CommitFoothold(f, t, p_now);
       ++walk_status_.steps_taken;
+      landed = f;
     }
     ref->stance[i] = ft.stance;
     n_stance += ft.stance ? 1 : 0;
@@ -370,6 +503,7 @@ void Controller::FillReference(double t, const core::MpcPlan* plan, wbc::WbcRefe
     ref->foot_acc[i] = ft.a;
   }
   ref->posture = p_.posture;
+  if (landed >= 0) ContinueGoalWalk(landed, t);  // the references above were taken from the plan before it
   if (have_plan) {
     ref->com_pos = sample.r;
     ref->com_vel = sample.rd;
@@ -412,6 +546,10 @@ void Controller::FillReference(double t, const core::MpcPlan* plan, wbc::WbcRefe
 
 core::Status Controller::Walk(const TickInput& in, core::JointCommandSet* cmd) noexcept {
   const double t = in.t;
+  if (goal_scheduled_ && t + 1e-9 >= scheduled_goal_s_ && walk_status_.phase == WalkPhase::kIdle) {
+    goal_scheduled_ = false;
+    (void)Command(scheduled_goal_, t);  // validated by ScheduleGoal
+  }
   tel_.planner_ran = false;
   tel_.mpc_submitted = false;
   tel_.mpc_completed = false;

@@ -14,6 +14,7 @@
 #include "control/core/robot_description.hpp"
 #include "control/estimation/state_estimator.hpp"
 #include "control/footstep/footstep_optimiser.hpp"
+#include "control/footstep/goal_gait.hpp"
 #include "control/footstep/nominal_plan.hpp"
 #include "control/model/robot_model.hpp"
 #include "control/mpc/mpc_config.hpp"
@@ -91,6 +92,10 @@ class Controller {
   /// @throws core::ConfigError naming the walk parameter. @rt init-only
   void ScheduleWalk(const footstep::NominalParams& walk);
 
+  /// A goal walk to be commanded at `start_s` (a scenario's `walk: {goal: ...}`): Command(walk, t) at the first
+  /// Walk() tick with t >= start_s. Validated when commanded. @rt init-only
+  void ScheduleGoal(const WalkCommand& walk, double start_s);
+
   /// A walk request from the operator or a scenario's timed commands, at time t [s]. kGoal and kVelocity start
   /// from double stance; kStop ends the walk at the next touchdown. Returns kOk (accepted), kInvalidInput (a field
   /// out of range: non-finite, step time without a single-stance node, goal farther than the plan can hold) or
@@ -127,6 +132,12 @@ class Controller {
   void FillReference(double t, const core::MpcPlan* plan, wbc::WbcReference* ref) noexcept;
   mpc::SrbdState SnapshotState(double t) noexcept;
   void CommitFoothold(int foot, double t, const core::Vec3& p_WS) noexcept;
+  /// Rebuilds nominal_ as the two-contact standing plan [left, right] at the measured soles (their last headings).
+  void ResetStance() noexcept;
+  /// Goal walk: regenerates the footsteps after the touchdown of `foot` at t toward the goal (goal_gait.hpp).
+  void ContinueGoalWalk(int foot, double t) noexcept;
+  /// Ends the walk at the first touchdown after t (kStop, heartbeat loss, goal given up).
+  void StopAtNextTouchdown(double t) noexcept;
 
   ControllerParams p_;
   MpcClient* mpc_ = nullptr;
@@ -152,6 +163,18 @@ class Controller {
   core::ContactPlan planned_{};
   bool walking_ = false;
   WalkStatus walk_status_;
+  // Goal walk (WalkCommand::Kind::kGoal): regenerated at every touchdown until the goal, the step or time limit.
+  bool goal_walk_ = false;
+  core::Vec3 stance_goal_ = core::Vec3::Zero();  ///< the goal as a stance-midpoint pose (base goal + base offset)
+  Eigen::Vector2d base_to_stance_B_ = Eigen::Vector2d::Zero();  ///< standing: stance midpoint - base, base frame
+  footstep::GoalGaitParams goal_gait_{};
+  WalkCommand goal_cmd_{};
+  double goal_t0_ = 0.0;          ///< time the goal was accepted [s]
+  int goal_steps_at_start_ = 0;   ///< walk_status_.steps_taken then
+  int goal_max_steps_ = 0;        ///< the step limit in force (the command's, or derived from the distance)
+  bool goal_scheduled_ = false;
+  WalkCommand scheduled_goal_{};
+  double scheduled_goal_s_ = 0.0;
   double next_mpc_t_ = 0.0;
   std::uint64_t tick_ = 0;
 

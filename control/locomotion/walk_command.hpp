@@ -18,11 +18,13 @@ struct WalkCommand {
     kStop = 3,      ///< finish the step under way and stand in double stance
   };
   Kind kind = Kind::kNone;
-  core::Vec3 goal = core::Vec3::Zero();      ///< kGoal: stance midpoint x [m], y [m] and heading [rad], W
+  core::Vec3 goal = core::Vec3::Zero();      ///< kGoal: base x [m], y [m] and heading [rad], W
   core::Vec3 velocity = core::Vec3::Zero();  ///< kVelocity: vx [m/s], vy [m/s] (heading frame), wz [rad/s]
   double step_time_s = 0.75;                 ///< one step (double stance + swing) [s]
   double max_step_length_m = 0.25;           ///< forward distance between consecutive footsteps, at most [m]
-  int max_steps = 0;                         ///< kGoal: give up (goal_unreachable) after this many steps; 0: none
+  /// kGoal: give up (goal_unreachable) after this many steps; 0: derived from the distance (twice the steps of
+  /// turning to face the goal, walking there and turning to its heading, plus 16).
+  int max_steps = 0;
   double timeout_s = 0.0;                    ///< kGoal: give up after this long [s]; 0: none
 };
 
@@ -44,6 +46,7 @@ struct WalkStatus {
   double goal_distance_m = 0.0;        ///< base (estimated) to the goal, x-y [m]
   double goal_yaw_error_rad = 0.0;     ///< heading error at the goal, wrapped to [-pi, pi] [rad]
   int steps_taken = 0;                 ///< footsteps completed (touchdowns) since start-up
+  int goal_steps = 0;                  ///< footsteps of the current / last goal walk
   double walk_end_s = 0.0;             ///< touchdown time of the last planned footstep [s] (inf: none planned)
 };
 

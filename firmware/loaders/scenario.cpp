@@ -86,12 +86,28 @@ Scenario Read(YamlMap& top) {
   s.duration_s = top.Double("duration_s", 0.1, 600.0, "s");
   if (auto w = top.OptionalMap("walk")) {
     s.walk.enabled = true;
-    s.walk.steps = w->Int("steps", 1, core::kMaxContacts - 2);
-    s.walk.step_length_m = w->Double("step_length_m", -0.3, 0.4, "m");
-    s.walk.step_width_m = w->Double("step_width_m", 0.12, 0.45, "m");
-    s.walk.step_time_s = w->Double("step_time_s", 0.45, 2.0, "s");
-    s.walk.start_s = w->Double("start_s", 0.0, 600.0, "s");
-    s.walk.heading_rad = w->Double("heading_rad", -3.1416, 3.1416, "rad", 0.0);
+    if (w->Has("goal")) {
+      // Goal form: a pose to walk to; the step count follows from the way there.
+      for (const char* k : {"steps", "step_length_m", "heading_rad"})
+        if (w->Has(k))
+          w->Fail(k, "cannot be combined with goal (the goal form derives the steps and the heading from the goal)");
+      const std::vector<double> g = w->Doubles("goal", 3, -100.0, 100.0, "");
+      if (std::fabs(g[2]) > M_PI + 1e-9) w->Fail("goal", "yaw = " + std::to_string(g[2]) + " is out of range [-pi, pi] rad");
+      s.walk.goal = core::Vec3(g[0], g[1], g[2]);
+      s.walk.step_time_s = w->Double("step_time_s", 0.45, 2.0, "s", 0.75);
+      s.walk.start_s = w->Double("start_s", 0.0, 600.0, "s", 1.0);
+      s.walk.max_step_length_m = w->Double("max_step_length_m", 0.05, 0.3, "m", 0.2);
+      s.walk.max_steps = w->Int("max_steps", 0, 100000, 0);
+      s.walk.timeout_s = w->Double("timeout_s", 0.0, 3600.0, "s", 0.0);
+      s.walk.steps = 0;
+    } else {
+      s.walk.steps = w->Int("steps", 1, core::kMaxContacts - 2);
+      s.walk.step_length_m = w->Double("step_length_m", -0.3, 0.4, "m");
+      s.walk.step_width_m = w->Double("step_width_m", 0.12, 0.45, "m");
+      s.walk.step_time_s = w->Double("step_time_s", 0.45, 2.0, "s");
+      s.walk.start_s = w->Double("start_s", 0.0, 600.0, "s");
+      s.walk.heading_rad = w->Double("heading_rad", -3.1416, 3.1416, "rad", 0.0);
+    }
     w->Finish();
     if (s.walk.start_s >= s.duration_s)
       throw core::ConfigError(w->Where("start_s") + " = " + std::to_string(s.walk.start_s) +
@@ -181,7 +197,12 @@ std::string ScenarioToYaml(const Scenario& s) {
   auto v3 = [&o](const core::Vec3& v) { o << "[" << v.x() << ", " << v.y() << ", " << v.z() << "]"; };
   o << "name: " << s.name << "\n";
   o << "duration_s: " << s.duration_s << "\n";
-  if (s.walk.enabled) {
+  if (s.walk.enabled && s.walk.goal) {
+    const core::Vec3& g = *s.walk.goal;
+    o << "walk: {goal: [" << g.x() << ", " << g.y() << ", " << g.z() << "], step_time_s: " << s.walk.step_time_s
+      << ", start_s: " << s.walk.start_s << ", max_step_length_m: " << s.walk.max_step_length_m
+      << ", max_steps: " << s.walk.max_steps << ", timeout_s: " << s.walk.timeout_s << "}\n";
+  } else if (s.walk.enabled) {
     o << "walk: {steps: " << s.walk.steps << ", step_length_m: " << s.walk.step_length_m
       << ", step_width_m: " << s.walk.step_width_m << ", step_time_s: " << s.walk.step_time_s
       << ", start_s: " << s.walk.start_s << ", heading_rad: " << s.walk.heading_rad << "}\n";

@@ -21,6 +21,12 @@ struct WalkSpec {
   double step_time_s = 0.75;    ///< one step: swing + double stance
   double start_s = 1.0;         ///< when walking starts
   double heading_rad = 0.0;     ///< walking direction in the world (extension; 0 = +x)
+  /// Goal form (`walk: {goal: [x, y, yaw], ...}`): walk to this stance pose (W) instead of a step count; the
+  /// sequence is regenerated at every touchdown (control/footstep/goal_gait.hpp).
+  std::optional<core::Vec3> goal;
+  double max_step_length_m = 0.2;  ///< goal form: midline advance per step, at most [m]
+  int max_steps = 0;               ///< goal form: give up (goal_unreachable) after this many steps; 0: derived
+  double timeout_s = 0.0;          ///< goal form: give up after this long [s]; 0: none
 };
 
 struct PushSpec {

@@ -20,7 +20,18 @@ ControllerStack::ControllerStack(const RobotSetup& setup, const Scenario* scenar
   planner_runtime_.Init(params.planner, params.planner_latency, options.threaded_mpc);
   controller_.Init(setup.desc, params, client_, &planner_runtime_.client());
   // The footsteps start from the stance measured when the loop starts (Controller::Start).
-  if (scenario != nullptr && scenario->walk.enabled) controller_.ScheduleWalk(NominalWalk(*scenario, params.mpc.dt));
+  if (scenario != nullptr && scenario->walk.enabled && scenario->walk.goal) {
+    locomotion::WalkCommand goal;
+    goal.kind = locomotion::WalkCommand::Kind::kGoal;
+    goal.goal = *scenario->walk.goal;
+    goal.step_time_s = scenario->walk.step_time_s;
+    goal.max_step_length_m = scenario->walk.max_step_length_m;
+    goal.max_steps = scenario->walk.max_steps;
+    goal.timeout_s = scenario->walk.timeout_s;
+    controller_.ScheduleGoal(goal, scenario->walk.start_s);
+  } else if (scenario != nullptr && scenario->walk.enabled) {
+    controller_.ScheduleWalk(NominalWalk(*scenario, params.mpc.dt));
+  }
   loop_config_.rate_hz = params.rate_hz;
   loop_config_.duration_s = options.duration_s;
   loop_config_.stand_ramp_s = params.stand_ramp_s;

@@ -93,5 +93,35 @@ TEST(ScenarioTest, WrittenScenariosReadBackToTheSameValues) {
   EXPECT_EQ(r.goal_x_m, s.goal_x_m);
 }
 
+TEST(ScenarioTest, GoalFormOfWalkReadsAndReadsBack) {
+  const Scenario s = ParseScenario("name: g\nduration_s: 20\nwalk: {goal: [2.0, -1.0, 1.5], max_steps: 40, "
+                                   "timeout_s: 15}\n", "g.yaml");
+  ASSERT_TRUE(s.walk.enabled);
+  ASSERT_TRUE(s.walk.goal.has_value());
+  EXPECT_DOUBLE_EQ(s.walk.goal->x(), 2.0);
+  EXPECT_DOUBLE_EQ(s.walk.goal->y(), -1.0);
+  EXPECT_DOUBLE_EQ(s.walk.goal->z(), 1.5);
+  EXPECT_DOUBLE_EQ(s.walk.step_time_s, 0.75);  // defaults
+  EXPECT_DOUBLE_EQ(s.walk.start_s, 1.0);
+  EXPECT_DOUBLE_EQ(s.walk.max_step_length_m, 0.2);
+  EXPECT_EQ(s.walk.max_steps, 40);
+  EXPECT_DOUBLE_EQ(s.walk.timeout_s, 15.0);
+  const Scenario back = ParseScenario(ScenarioToYaml(s), "back.yaml");
+  ASSERT_TRUE(back.walk.goal.has_value());
+  EXPECT_EQ(*back.walk.goal, *s.walk.goal);
+  EXPECT_EQ(back.walk.max_steps, 40);
+}
+
+TEST(ScenarioTest, GoalFormErrorsNameTheField) {
+  const std::string head = "name: g\nduration_s: 20\nwalk: {";
+  EXPECT_NE(ErrorOf(head + "goal: [1, 0, 0], steps: 4}\n").find("steps"), std::string::npos);
+  EXPECT_NE(ErrorOf(head + "goal: [1, 0]}\n").find("goal"), std::string::npos);
+  const std::string yaw = ErrorOf(head + "goal: [1, 0, 4.0]}\n");
+  EXPECT_NE(yaw.find("yaw"), std::string::npos) << yaw;
+  EXPECT_NE(ErrorOf(head + "goal: [1, 0, 0], max_step_length_m: 0.5}\n").find("max_step_length_m"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf(head + "goal: [1, 0, 0], timeout_s: -1}\n").find("timeout_s"), std::string::npos);
+}
+
 }  // namespace
 }  // namespace strider::firmware

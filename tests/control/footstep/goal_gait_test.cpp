@@ -1,0 +1,205 @@
+// SPDX-License-Identifier: MIT
+// Goal-directed contact sequences: every footstep inside the leg's reach of the one before it, the walk ends with
+// both feet beside the goal pose, the heading turns toward far goals (behind included), timing and capacity.
+#include "control/footstep/goal_gait.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+namespace strider::footstep {
+namespace {
+
+using core::Vec3;
+
+core::Contact Stance(std::uint8_t foot, double x, double y, double yaw) {
+  core::Contact c;
+  c.foot = foot;
+  c.p_WS = Vec3(x, y, 0.0);
+  c.yaw = yaw;
+  c.t_touchdown = -std::numeric_limits<double>::infinity();
+  return c;
+}
+
+// Walks to `goal` by regenerating at every touchdown, as the controller does, with the landed footholds exactly
+// at the plan (no disturbance). Returns the number of footsteps taken; -1 when it never completes.
+struct Walked {
+  int steps = 0;
+  bool complete = false;
+  double max_violation = 0.0;
+  int heading_reversals = 0;
+  core::Contact last[2];
+};
+
+Walked WalkTo(const GoalGaitParams& p, const Vec3& goal, double x0 = 0.0, double y0 = 0.0, double yaw0 = 0.0,
+              int max_steps = 400) {
+  const double c = std::cos(yaw0), s = std::sin(yaw0);
+  core::Contact l = Stance(core::kLeft, x0 - s * 0.1, y0 + c * 0.1, yaw0);
+  core::Contact r = Stance(core::kRight, x0 + s * 0.1, y0 - c * 0.1, yaw0);
+  const std::uint8_t first = FirstSwingFoot(l, r, goal);
+  core::Contact next = first == core::kLeft ? l : r, other = first == core::kLeft ? r : l;
+  double t0 = 1.0;
+  Walked w;
+  core::ContactPlan plan;
+  while (w.steps < max_steps) {
+    GoalPlanInfo info;
+    EXPECT_EQ(GoalPlan(p, next, other, t0, goal, &plan, &info), core::Status::kOk);
+    for (int j = 2; j < plan.count; ++j) {
+      const auto& a = plan.contact[static_cast<std::size_t>(j - 1)];
+      const auto& b = plan.contact[static_cast<std::size_t>(j)];
+      w.max_violation = std::max(w.max_violation, ReachViolation(p.reach, a, b));
+      EXPECT_NE(a.foot, b.foot) << "feet alternate";
+      EXPECT_GT(b.t_touchdown, a.t_touchdown);
+      EXPECT_LT(b.t_touchdown, a.t_liftoff) << "a stance foot lifts only after the other lands";
+    }
+    if (info.steps == 0) {
+      w.complete = info.complete;
+      w.last[0] = plan.contact[0];
+      w.last[1] = plan.contact[1];
+      return w;
+    }
+    // Take one step: the first footstep lands; regenerate from the new stance at its touchdown.
+    const core::Contact landed = plan.contact[2];
+    EXPECT_NEAR(landed.t_touchdown, t0 + p.step_time_s, 1e-12);
+    EXPECT_NEAR(plan.contact[0].t_liftoff, t0 + p.double_stance_s, 1e-12);
+    next = other;
+    other = landed;
+    t0 = landed.t_touchdown;
+    ++w.steps;
+  }
+  return w;
+}
+
+// Both soles beside the goal pose, each within the arrival tolerance of its place (exact up to rounding when the
+// tolerance is ~0).
+void ExpectAtGoal(const GoalGaitParams& p, const Walked& w, const Vec3& goal) {
+  ASSERT_TRUE(w.complete);
+  const double tm = p.arrive_tolerance_m + 1e-6, tr = p.arrive_tolerance_rad + 1e-6;
+  const Vec3 mid = 0.5 * (w.last[0].p_WS + w.last[1].p_WS);
+  EXPECT_NEAR(mid.x(), goal.x(), tm);
+  EXPECT_NEAR(mid.y(), goal.y(), tm);
+  EXPECT_NEAR(WrapAngle(w.last[0].yaw - goal.z()), 0.0, tr);
+  EXPECT_NEAR(WrapAngle(w.last[1].yaw - goal.z()), 0.0, tr);
+  EXPECT_NEAR((w.last[0].p_WS - w.last[1].p_WS).head<2>().norm(), p.step_width_m, 2.0 * tm);
+}
+
+GoalGaitParams Exact() {
+  GoalGaitParams p;
+  p.arrive_tolerance_m = 1e-9;
+  p.arrive_tolerance_rad = 1e-9;
+  return p;
+}
+
+TEST(GoalGait, DefaultsAreValidAndBadParamsAreRefused) {
+  GoalGaitParams p;
+  EXPECT_EQ(ValidateGoalGait(p), core::Status::kOk);
+  GoalGaitParams q = p;
+  q.max_forward_m = 0.5;  // beyond reach.x_max_m
+  EXPECT_EQ(ValidateGoalGait(q), core::Status::kInvalidInput);
+  q = p;
+  q.step_time_s = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_EQ(ValidateGoalGait(q), core::Status::kInvalidInput);
+  q = p;
+  q.double_stance_s = q.step_time_s;
+  EXPECT_EQ(ValidateGoalGait(q), core::Status::kInvalidInput);
+  core::ContactPlan plan;
+  GoalPlanInfo info;
+  const core::Contact l = Stance(core::kLeft, 0, 0.1, 0), r = Stance(core::kRight, 0, -0.1, 0);
+  EXPECT_EQ(GoalPlan(p, l, l, 0.0, Vec3(1, 0, 0), &plan, &info), core::Status::kInvalidInput) << "same foot twice";
+  EXPECT_EQ(GoalPlan(p, l, r, 0.0, Vec3(1, std::nan(""), 0), &plan, &info), core::Status::kInvalidInput);
+}
+
+TEST(GoalGait, StraightAheadMatchesTheNominalStepLength) {
+  const GoalGaitParams p = Exact();
+  const Vec3 goal(2.0, 0.0, 0.0);
+  const Walked w = WalkTo(p, goal);
+  ExpectAtGoal(p, w, goal);
+  EXPECT_EQ(w.max_violation, 0.0);
+  // 2 m at 0.2 m of midline per step, plus the closing step of the other foot.
+  EXPECT_EQ(w.steps, 11);
+}
+
+TEST(GoalGait, GoalsInEveryDirectionUpTo4mAreReachedInsideTheReach) {
+  for (const GoalGaitParams& p : {Exact(), GoalGaitParams{}})
+  for (int k = 0; k < 16; ++k) {
+    const double bearing = 2.0 * M_PI * k / 16.0;
+    for (double dist : {0.3, 1.5, 4.0}) {
+      for (double yaw : {0.0, 1.5, -2.5}) {
+        const Vec3 goal(dist * std::cos(bearing), dist * std::sin(bearing), yaw);
+        SCOPED_TRACE(testing::Message() << "goal " << goal.transpose());
+        const Walked w = WalkTo(p, goal);
+        ExpectAtGoal(p, w, goal);
+        EXPECT_LE(w.max_violation, 1e-9);
+        // Never much longer than facing the goal all the way: turn + walk + turn, in steps, plus slack.
+        const double bound = (M_PI / p.max_turn_rad) * 2.0 + dist / p.max_forward_m + 4.0;
+        EXPECT_LE(w.steps, bound);
+      }
+    }
+  }
+}
+
+TEST(GoalGait, AFarGoalBehindTurnsInsteadOfWalkingBackwards) {
+  GoalGaitParams p;
+  const Vec3 goal(-4.0, 0.0, M_PI);
+  core::Contact l = Stance(core::kLeft, 0, 0.1, 0), r = Stance(core::kRight, 0, -0.1, 0);
+  core::ContactPlan plan;
+  GoalPlanInfo info;
+  ASSERT_EQ(GoalPlan(p, l, r, 0.0, goal, &plan, &info), core::Status::kOk);
+  // Some footstep in the first plan faces backwards (|yaw| near pi): the robot turned, it did not back up 4 m.
+  double max_yaw = 0.0;
+  for (int j = 2; j < plan.count; ++j) max_yaw = std::max(max_yaw, std::fabs(plan.contact[static_cast<std::size_t>(j)].yaw));
+  EXPECT_GT(max_yaw, 3.0);
+  const Walked w = WalkTo(p, goal);
+  ExpectAtGoal(p, w, goal);
+  EXPECT_LT(w.steps, 4.0 / p.max_backward_m);  // backing up would take 40 steps
+}
+
+TEST(GoalGait, ADisplacedStanceIsPulledIntoTheReach) {
+  GoalGaitParams p;
+  // After a detour the stance is wide and skewed: the first footstep must still be inside the reach.
+  const core::Contact l = Stance(core::kLeft, 0.25, 0.45, 0.0), r = Stance(core::kRight, 0.0, -0.1, 0.0);
+  core::ContactPlan plan;
+  GoalPlanInfo info;
+  ASSERT_EQ(GoalPlan(p, r, l, 0.0, Vec3(3.0, 0.0, 0.0), &plan, &info), core::Status::kOk);
+  for (int j = 2; j < plan.count; ++j)
+    EXPECT_LE(ReachViolation(p.reach, plan.contact[static_cast<std::size_t>(j - 1)],
+                             plan.contact[static_cast<std::size_t>(j)]), 1e-9) << j;
+  EXPECT_GT(info.clamped, 0);
+}
+
+TEST(GoalGait, CapacityLimitsTheWindowAndTheWalkStillCompletes) {
+  GoalGaitParams p;
+  const Vec3 goal(8.0, 0.0, 0.0);  // 40 steps: more than a plan holds
+  core::Contact l = Stance(core::kLeft, 0, 0.1, 0), r = Stance(core::kRight, 0, -0.1, 0);
+  core::ContactPlan plan;
+  GoalPlanInfo info;
+  ASSERT_EQ(GoalPlan(p, l, r, 0.0, goal, &plan, &info), core::Status::kOk);
+  EXPECT_EQ(plan.count, core::kMaxContacts);
+  EXPECT_FALSE(info.complete);
+  EXPECT_EQ(plan.contact[static_cast<std::size_t>(plan.count - 1)].t_liftoff, std::numeric_limits<double>::infinity());
+  ExpectAtGoal(p, WalkTo(p, goal), goal);
+}
+
+TEST(GoalGait, AtTheGoalNoStepIsPlanned) {
+  GoalGaitParams p;
+  core::Contact l = Stance(core::kLeft, 1.0, 0.1, 0), r = Stance(core::kRight, 1.0, -0.1, 0);
+  core::ContactPlan plan;
+  GoalPlanInfo info;
+  ASSERT_EQ(GoalPlan(p, l, r, 0.0, Vec3(1.0, 0.0, 0.0), &plan, &info), core::Status::kOk);
+  EXPECT_EQ(info.steps, 0);
+  EXPECT_TRUE(info.complete);
+  EXPECT_EQ(plan.count, 2);
+  EXPECT_EQ(plan.contact[0].t_liftoff, std::numeric_limits<double>::infinity());
+}
+
+TEST(GoalGait, FirstSwingFootIsOnTheSideOfTheTurn) {
+  const core::Contact l = Stance(core::kLeft, 0, 0.1, 0), r = Stance(core::kRight, 0, -0.1, 0);
+  EXPECT_EQ(FirstSwingFoot(l, r, Vec3(2, 0, 0)), core::kLeft);
+  EXPECT_EQ(FirstSwingFoot(l, r, Vec3(2, -1.5, 0)), core::kRight);
+  EXPECT_EQ(FirstSwingFoot(l, r, Vec3(0, 0, -1.0)), core::kRight);
+  EXPECT_EQ(FirstSwingFoot(l, r, Vec3(0, 0.3, 0)), core::kLeft);
+}
+
+}  // namespace
+}  // namespace strider::footstep
