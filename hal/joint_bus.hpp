@@ -7,6 +7,7 @@
 
 #include "control/core/messages/joint_io.hpp"
 #include "control/core/messages/obstacle.hpp"
+#include "control/core/messages/operator.hpp"
 #include "control/core/status.hpp"
 
 namespace strider::hal {
@@ -39,6 +40,15 @@ class ObstacleSource {
   virtual ~ObstacleSource() = default;
   /// kWouldBlock when nothing new arrived (the previous set stays valid). @rt safe
   virtual core::Status Read(core::ObstacleSet* out) noexcept = 0;
+  /// The clock's reading at loop time 0 [ns]: RtLoop::Run calls it once, before the first Read(), for sources that
+  /// carry measurement stamps into loop time (hal/lcm). Default: nothing to do. @rt init-only
+  virtual void SetLoopEpoch(std::int64_t clock_ns) noexcept { (void)clock_ns; }
+  /// The source's own verdict on its newest set by its staleness bound (kNever: none yet, or the source has no
+  /// bound: the UDP datagrams and the simulator's truth). @rt safe
+  virtual core::ObstacleFreshness freshness() const noexcept { return core::ObstacleFreshness::kNever; }
+  /// Age of the newest measurement at the last Read() [s]; < 0 when unknown (the loop then uses ObstacleSet::t).
+  /// @rt safe
+  virtual double age_s() const noexcept { return -1.0; }
 };
 
 /// Monotonic time. In lockstep simulation SleepUntil() advances the simulated world to the deadline.

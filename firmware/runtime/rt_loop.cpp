@@ -351,6 +351,24 @@ void RtLoop::TakeOperatorCommands(std::uint64_t cycle, double t) noexcept {
   link_->Poll(op_now_ns_);
   core::OperatorCommand c;
   while (link_->TakeCommand(&c)) HandleOperatorCommand(cycle, t, c);
+  // Obstacle data gone stale by the source's bound (hal/lcm: no newer set within obstacle_max_age_s of the newest
+  // measurement; the source holds the obstacles frozen where they were last seen): one event per staleness, and an
+  // operator walk under way stops at the next double stance: the robot does not walk on into what it can no longer
+  // see. A walk commanded while stale is taken (the operator has the event and the telemetry).
+  const bool stale = hal_.obstacles.freshness() == core::ObstacleFreshness::kStale;
+  if (stale && !op_obstacles_stale_) {
+    ++op_stats_.obstacles_stale;
+    const bool walking = op_walk_ && mode_ == Mode::kWalk && ctl_.walk_status().phase == locomotion::WalkPhase::kWalking;
+    if (walking) {
+      locomotion::WalkCommand w;
+      w.kind = locomotion::WalkCommand::Kind::kStop;
+      (void)ctl_.Command(w, t);  // ends the walk at the next touchdown
+      ++op_stats_.obstacle_stops;
+    }
+    Emit(core::OperatorEventKind::kObstaclesStale, walking ? 1 : 0, hal_.obstacles.age_s(), cycle, t,
+         walking ? &op_walk_cmd_ : nullptr);
+  }
+  op_obstacles_stale_ = stale;
 }
 
 void RtLoop::Emit(core::OperatorEventKind kind, std::int32_t code, double value, std::uint64_t cycle, double t,
@@ -602,9 +620,14 @@ void RtLoop::PublishOperator(std::uint64_t cycle, double t, const TickIo& io, do
   s.last_command_sender = op_last_cmd_.sender;
   s.last_command_seq = op_last_cmd_.seq;
   s.last_command_kind = op_last_cmd_.kind;
+  // Obstacles: the source's own age and freshness where it has them (hal/lcm), else from the set.
   s.obstacles = obstacles_.count;
-  s.obstacle_age_s = obstacles_.count > 0 ? t - obstacles_.t : -1.0;
-  s.obstacle_freshness = obstacles_.count > 0 ? core::ObstacleFreshness::kFresh : core::ObstacleFreshness::kNever;
+  const double source_age = hal_.obstacles.age_s();
+  s.obstacle_age_s = source_age >= 0.0 ? source_age : (obstacles_.count > 0 ? t - obstacles_.t : -1.0);
+  const core::ObstacleFreshness fresh = hal_.obstacles.freshness();
+  s.obstacle_freshness = fresh != core::ObstacleFreshness::kNever
+                             ? fresh
+                             : (obstacles_.count > 0 ? core::ObstacleFreshness::kFresh : core::ObstacleFreshness::kNever);
   link_->PublishTelemetry(s);
   ++op_stats_.telemetry;
   // Events: mode changes, newly latched faults.
@@ -656,6 +679,7 @@ int RtLoop::Run() {
   period_ns_ = static_cast<std::int64_t>(std::llround(1e9 / cfg_.rate_hz));
   t0_ns_ = hal_.clock.now_ns();
   deadline_ns_ = t0_ns_;
+  hal_.obstacles.SetLoopEpoch(t0_ns_);  // loop time 0 for sources that carry stamps into it (hal/lcm)
   consecutive_overruns_ = 0;
   Start();
 

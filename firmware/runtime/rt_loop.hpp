@@ -79,6 +79,8 @@ struct OperatorStats {
   std::uint64_t goals_reached = 0;     ///< kGoalReached events
   std::uint64_t events = 0;            ///< events handed to the link
   std::uint64_t telemetry = 0;         ///< telemetry samples offered to the link (one per tick)
+  std::uint64_t obstacles_stale = 0;   ///< times the obstacle source's data went stale (kObstaclesStale events)
+  std::uint64_t obstacle_stops = 0;    ///< ... of them with an operator walk under way, which was stopped
 };
 
 class RtLoop {
@@ -194,6 +196,7 @@ class RtLoop {
   core::OperatorCommand op_last_cmd_;  ///< the last command taken
   std::int64_t op_now_ns_ = 0;       ///< loop time of this tick [ns] (Poll's clock)
   core::StateTelemetry op_tel_;      ///< filled in place (~0.5 kB)
+  bool op_obstacles_stale_ = false;  ///< the obstacle source was stale at the last tick
   core::OperatorMode op_logged_mode_ = core::OperatorMode::kInit;
   std::uint64_t op_logged_faults_ = 0;
   std::uint32_t logged_plan_seq_[2] = {0, 0};

@@ -37,6 +37,8 @@ class LcmObstacleSource final : public hal::ObstacleSource {
   /// The loop clock's reading at loop time 0 [ns] (RtLoop: its t0): loop time = (now_ns - epoch_ns) * 1e-9.
   /// Default 0. @rt init-only
   void SetEpoch(std::int64_t epoch_ns) noexcept { epoch_ns_ = epoch_ns; }
+  /// hal::ObstacleSource: RtLoop::Run hands its t0 here. @rt init-only
+  void SetLoopEpoch(std::int64_t clock_ns) noexcept override { SetEpoch(clock_ns); }
 
   /// Comms thread: a verified set (newer than the previous: the verifier enforces sequence order). @rt worker
   void Deliver(const ObstacleArrival& a) noexcept { buffer_.Write(a); }
@@ -45,9 +47,9 @@ class LcmObstacleSource final : public hal::ObstacleSource {
   /// untouched. @rt safe
   core::Status Read(core::ObstacleSet* out) noexcept override;
   /// @rt safe
-  core::ObstacleFreshness freshness() const noexcept { return freshness_; }
+  core::ObstacleFreshness freshness() const noexcept override { return freshness_; }
   /// Age of the newest accepted measurement at the last Read() [s], -1 before the first. @rt safe
-  double age_s() const noexcept { return age_s_; }
+  double age_s() const noexcept override { return age_s_; }
   /// Sets handed out fresh by Read(). @rt safe
   std::uint64_t delivered() const noexcept { return delivered_; }
 
