@@ -6,8 +6,10 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <sstream>
@@ -23,6 +25,7 @@
 #include "control/locomotion/controller.hpp"
 #include "firmware/runtime/fault_json.hpp"
 #include "firmware/runtime/json_writer.hpp"
+#include "firmware/runtime/link_json.hpp"
 #include "firmware/runtime/log_flags.hpp"
 #include "firmware/runtime/log_sink.hpp"
 #include "firmware/runtime/mpc_runtime.hpp"
@@ -88,6 +91,49 @@ std::string FaultTarget(const core::FaultRecord& r, const sc::SocketCanJointBus&
   }
 }
 
+/// The systemd unit's fallback credential content when the key file is missing (strider-fw.service:
+/// SetCredential=operator.key:none): the robot runs without a key.
+constexpr const char* kNoKeyCredential = "none";
+
+/// Where the operator key comes from: --key-file FILE, or --key-credential NAME (systemd LoadCredential=, read from
+/// $CREDENTIALS_DIRECTORY/NAME: DynamicUser cannot read a root-owned 0600 file, systemd hands the service a copy).
+/// Returns the key file's path ("" = no key; *why says why) after checking that it is a valid key, so that a bad key
+/// fails before any bus is opened. @throws UsageError, core::ConfigError (exit 2). @rt init-only
+std::string ResolveKeyFile(const Cli& cli, std::string* why) {
+  if (cli.given("--key-credential")) {
+    if (cli.given("--key-file")) throw UsageError{"strider-fw: --key-file and --key-credential exclude each other"};
+    const std::string name = cli.str("--key-credential");
+    if (name.empty() || name.find('/') != std::string::npos || name == "." || name == "..")
+      throw UsageError{"strider-fw: --key-credential: '" + name + "' is not a credential name (no '/')"};
+    const char* dir = std::getenv("CREDENTIALS_DIRECTORY");
+    if (dir == nullptr || *dir == '\0')
+      throw core::ConfigError("--key-credential " + name +
+                              ": $CREDENTIALS_DIRECTORY is not set (the service must be started by systemd with "
+                              "LoadCredential=" + name + ":/etc/strider/operator.key)");
+    const std::string path = std::string(dir) + "/" + name;
+    std::ifstream f(path, std::ios::binary);
+    if (!f) throw core::ConfigError("--key-credential " + name + ": no credential '" + path + "'");
+    std::string head(8, '\0');
+    f.read(head.data(), static_cast<std::streamsize>(head.size()));
+    head.resize(static_cast<std::size_t>(f.gcount()));
+    if (head == kNoKeyCredential) {
+      *why = "credential '" + name + "' is '" + kNoKeyCredential +
+             "': the key file was missing when the service started (strider-ctl keygen /etc/strider/operator.key, "
+             "then systemctl restart strider-fw)";
+      return "";
+    }
+    (void)hal::lcm::LoadKeyFile(path);  // 32 bytes, mode 0400 (systemd's), else exit 2 naming the credential
+    return path;
+  }
+  std::error_code ec;
+  if (cli.given("--key-file") || fs::exists(cli.str("--key-file"), ec)) {
+    (void)hal::lcm::LoadKeyFile(cli.str("--key-file"));
+    return cli.str("--key-file");
+  }
+  *why = "no key file '" + cli.str("--key-file") + "'";
+  return "";
+}
+
 int Main(int argc, char** argv) {
   Cli cli("strider-fw",
           "The Strider robot image: the controller against DRACO3's SocketCAN joint drivers and IMU (or "
@@ -98,6 +144,7 @@ int Main(int argc, char** argv) {
   cli.AddString("--scenario", "NAME|FILE", "stand, walk or a scenario file (its walk and duration are used)",
                 "stand");
   cli.AddDouble("--duration", 0.0, 86400.0, "run this long [s] (0: the scenario's duration)", 0.0);
+  cli.AddSwitch("--until-stopped", "run until SIGTERM or SIGINT, not for a duration (the service)");
   cli.AddString("--model", "FILE", "robot model file (URDF)", DataDir() + "/robot/draco3.urdf");
   cli.AddChoice("--transport", {"can", "socketpair-fd"},
                 "SocketCAN interfaces, or inherited socketpair(AF_UNIX, SOCK_SEQPACKET) ends (tests)", "can");
@@ -107,7 +154,9 @@ int Main(int argc, char** argv) {
                 "auto = bus for socketpair-fd, wall for can",
                 "auto");
   cli.AddDouble("--bus-wait-ms", 1.0, 60000.0, "bus pacing: longest wait for a cycle's replies [ms]", 100.0);
-  cli.AddInt("--obstacle-port", 0, 65535, "receive obstacle datagrams on 127.0.0.1:PORT (0: none)", 0);
+  cli.AddInt("--obstacle-port", 0, 65535,
+             "receive obstacle datagrams on 127.0.0.1:PORT (0: none); not with --lcm-url, whose obstacles arrive "
+             "signed on STRIDER_OBSTACLES", 0);
   cli.AddDouble("--initial-damping-s", 0.0, 10.0,
                 "damping before the stand ramp [s] (a robot that starts standing, e.g. strider-busim's: 0.002)",
                 LoopConfig{}.damping_s);
@@ -126,6 +175,9 @@ int Main(int argc, char** argv) {
   cli.AddString("--key-file", "FILE",
                 "with --lcm-url: the robot's operator key (32 bytes, mode 0600 or 0400); without one every command "
                 "is rejected (no_key)", "/etc/strider/operator.key");
+  cli.AddString("--key-credential", "NAME",
+                "with --lcm-url: the operator key is systemd credential NAME ($CREDENTIALS_DIRECTORY/NAME, from "
+                "LoadCredential=; content 'none': no key), instead of --key-file");
   cli.AddString("--lcm-log", "FILE", "with --lcm-url: write every message of the link to an LCM log");
   cli.AddSwitch("--quiet", "print only the result line and errors");
   if (!cli.Parse(argc, argv, VersionText("strider-fw"))) return 0;
@@ -145,7 +197,20 @@ int Main(int argc, char** argv) {
   const std::vector<sc::BusLoad> loads = sc::ComputeBusLoads(topo, params.rate_hz);
   sc::CheckBusLoad(topo, params.rate_hz);
   const Scenario scenario = LoadScenario(cli.str("--scenario"));
-  const double duration = cli.num("--duration") > 0.0 ? cli.num("--duration") : scenario.duration_s;
+  if (cli.on("--until-stopped") && cli.given("--duration"))
+    throw UsageError{"strider-fw: --until-stopped and --duration exclude each other"};
+  const double duration = cli.on("--until-stopped")       ? std::numeric_limits<double>::infinity()
+                          : cli.num("--duration") > 0.0 ? cli.num("--duration")
+                                                        : scenario.duration_s;
+  // The operator link's flags and key, checked here (exit 2) before any bus is opened.
+  const bool lcm = cli.given("--lcm-url");
+  if (!lcm && (cli.given("--lcm-log") || cli.given("--key-credential")))
+    throw UsageError{"strider-fw: --lcm-log and --key-credential need --lcm-url URL"};
+  if (lcm && cli.integer("--obstacle-port") > 0)
+    throw UsageError{"strider-fw: --obstacle-port and --lcm-url exclude each other: with the LCM link, obstacles "
+                     "arrive signed on STRIDER_OBSTACLES (hal/lcm/README.md)"};
+  std::string no_key_why;
+  const std::string key_file = lcm ? ResolveKeyFile(cli, &no_key_why) : std::string();
   const bool socketpair = cli.str("--transport") == "socketpair-fd";
   const bool bus_paced = cli.str("--pace") == "bus" || (cli.str("--pace") == "auto" && socketpair);
   if (!scenario.pushes.empty() || !scenario.obstacles.empty()) {
@@ -175,15 +240,40 @@ int Main(int argc, char** argv) {
       bus.Attach(static_cast<int>(b),
                  std::make_unique<sc::SocketCanTransport>(topo.buses[b].interface, topo.buses[b].fd));
   }
-  std::unique_ptr<hal::ObstacleSource> obstacles;
-  if (cli.integer("--obstacle-port") > 0)
-    obstacles = std::make_unique<hal::udp::UdpObstacleSource>(static_cast<int>(cli.integer("--obstacle-port")));
-  else
-    obstacles = std::make_unique<hal::NullObstacleSource>();
   hal::MonotonicClock wall_clock;
   sc::BusPacedClock paced_clock(bus, static_cast<std::int64_t>(cli.num("--bus-wait-ms") * 1e6));
   hal::Clock& clock = bus_paced ? static_cast<hal::Clock&>(paced_clock) : static_cast<hal::Clock&>(wall_clock);
   bus.SetClock(&clock);
+  // Obstacles: with --lcm-url from STRIDER_OBSTACLES (authenticated, bounded, stamped into loop time, stale after
+  // obstacle_max_age_s), replacing the UDP datagrams: the planner takes one whole set at a time, so two sources
+  // would replace each other's obstacles at every message, and the link's source is the authenticated one.
+  std::unique_ptr<hal::ObstacleSource> obstacles;
+  hal::lcm::LcmObstacleSource* lcm_obstacles = nullptr;
+  hal::lcm::CommsConfig cc;
+  if (lcm) {
+    auto src = std::make_unique<hal::lcm::LcmObstacleSource>(clock, cc.limits.obstacle_max_age_s,
+                                                             &hal::lcm::MonotonicNowNs);
+    lcm_obstacles = src.get();
+    obstacles = std::move(src);
+  } else if (cli.integer("--obstacle-port") > 0) {
+    obstacles = std::make_unique<hal::udp::UdpObstacleSource>(static_cast<int>(cli.integer("--obstacle-port")));
+  } else {
+    obstacles = std::make_unique<hal::NullObstacleSource>();
+  }
+  // The operator link (its comms thread, SCHED_OTHER, starts with the loop): the URL and the key are opened here,
+  // before the drivers are enabled. Without a key the robot stands and reports, and rejects every command.
+  std::unique_ptr<hal::lcm::LinkMailbox> mailbox;
+  std::unique_ptr<hal::lcm::LcmComms> comms;
+  if (lcm) {
+    cc.url = cli.str("--lcm-url");
+    cc.key_file = key_file;
+    if (cli.given("--lcm-log")) cc.log_file = cli.str("--lcm-log");
+    mailbox = std::make_unique<hal::lcm::LinkMailbox>();
+    comms = std::make_unique<hal::lcm::LcmComms>(cc, *mailbox, lcm_obstacles);
+    if (!comms->has_key())
+      std::fprintf(stderr, "strider-fw: no operator key (%s): every command is rejected (no_key)\n",
+                   no_key_why.c_str());
+  }
 
   // Controller and MPC. Bus-paced: time is virtual and advances one period per cycle, so the MPC is solved in the
   // loop's thread at its node instants (MpcRuntime, as in strider-sim's lockstep): the trajectory does not depend on
@@ -255,22 +345,7 @@ int Main(int argc, char** argv) {
 
   FwObserver observer(bus);
   RtLoop loop(hal::Hal{bus, bus, *obstacles, clock}, controller, desc, stack.loop_config(), log.get(), &observer);
-  // The operator link: its comms thread (SCHED_OTHER) and the mailbox the loop polls. The default key path is
-  // optional (a robot without a key stands and reports, and rejects every command); a path given is required.
-  std::unique_ptr<hal::lcm::LinkMailbox> mailbox;
-  std::unique_ptr<hal::lcm::LcmComms> comms;
-  if (cli.given("--lcm-log") && !cli.given("--lcm-url")) throw UsageError{"strider-fw: --lcm-log needs --lcm-url"};
-  if (cli.given("--lcm-url")) {
-    hal::lcm::CommsConfig cc;
-    cc.url = cli.str("--lcm-url");
-    std::error_code kec;
-    if (cli.given("--key-file") || fs::exists(cli.str("--key-file"), kec)) cc.key_file = cli.str("--key-file");
-    if (cli.given("--lcm-log")) cc.log_file = cli.str("--lcm-log");
-    mailbox = std::make_unique<hal::lcm::LinkMailbox>();
-    comms = std::make_unique<hal::lcm::LcmComms>(cc, *mailbox, nullptr);
-    if (!comms->has_key())
-      std::fprintf(stderr, "strider-fw: no operator key (%s): every command is rejected (no_key)\n",
-                   cli.str("--key-file").c_str());
+  if (comms) {
     loop.SetOperatorLink(mailbox.get());
     comms->Start();
   }
@@ -330,6 +405,7 @@ int Main(int argc, char** argv) {
     << " overruns=" << st.overruns << " rt_heap_allocations=" << st.rt_heap_allocations
     << " mpc_solves=" << mpc_client.solves() << " mpc_failures=" << mpc_client.failures()
     << " operator_commands=" << loop.operator_stats().commands << " operator_refused=" << loop.operator_stats().refused
+    << " obstacles_accepted=" << (comms ? comms->stats().obstacles_accepted : 0)
     << " shutdown=" << (sd == core::Status::kOk ? "ok" : core::ToString(sd));
   for (int b = 0; b < bus.num_buses(); ++b) o << " state_" << bus.interface(b) << "=" << sc::ToString(bus.stats(b).state);
   if (log) o << " " << LogResultFields(*log);
@@ -367,6 +443,22 @@ int Main(int argc, char** argv) {
           .EndObject();
     }
     j.EndArray();
+    if (comms) {
+      const OperatorStats& ops = loop.operator_stats();
+      const locomotion::WalkStatus& w = controller.walk_status();
+      j.BeginObject("operator");
+      j.String("link", "lcm");
+      j.Integer("commands", static_cast<long long>(ops.commands));
+      j.Integer("applied", static_cast<long long>(ops.applied));
+      j.Integer("refused", static_cast<long long>(ops.refused));
+      j.Integer("estops", static_cast<long long>(ops.estops));
+      j.Integer("heartbeat_losses", static_cast<long long>(ops.heartbeat_losses));
+      j.Integer("goals_reached", static_cast<long long>(ops.goals_reached));
+      j.Integer("walk_commands", static_cast<long long>(w.commands));
+      j.Integer("steps_taken", w.steps_taken);
+      LinkJson(j, *comms, lcm_obstacles, ops);
+      j.EndObject();
+    }
     LogSummaryJson(j, *log);
     j.EndObject();
     std::ofstream(log->run_dir() + "/summary.json") << j.str() << "\n";

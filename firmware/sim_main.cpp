@@ -24,6 +24,7 @@
 #include "control/locomotion/standing_configuration.hpp"
 #include "firmware/runtime/fault_json.hpp"
 #include "firmware/runtime/json_writer.hpp"
+#include "firmware/runtime/link_json.hpp"
 #include "firmware/runtime/log_flags.hpp"
 #include "firmware/runtime/log_sink.hpp"
 #include "firmware/runtime/mpc_runtime.hpp"
@@ -207,15 +208,18 @@ void WritePlannerRequests(const std::string& path, const ControllerStack& stack,
 struct OperatorSide {
   std::unique_ptr<hal::ScriptedOperatorLink> scripted;
   std::unique_ptr<hal::lcm::LinkMailbox> mailbox;
+  std::unique_ptr<hal::lcm::LcmObstacleSource> obstacles;  ///< --lcm-url: STRIDER_OBSTACLES replaces the world's
   std::unique_ptr<hal::lcm::LcmComms> comms;
   hal::OperatorLink* link() const {
     return scripted ? static_cast<hal::OperatorLink*>(scripted.get()) : mailbox.get();
   }
 };
 
-/// Opens the link the flags and the scenario ask for (none: nullptr link). @throws core::ConfigError naming the
-/// flag, the key file or commands[i]. @rt init-only
-OperatorSide OpenOperatorLink(const Cli& cli, const Scenario& scenario, bool realtime) {
+/// Opens the link the flags and the scenario ask for (none: nullptr link). With LCM, obstacles come from
+/// STRIDER_OBSTACLES (stamped into the loop's time by `loop_clock`), as on the robot: the simulated world's
+/// obstacles stay physical (they collide) but the controller sees only what perception publishes.
+/// @throws core::ConfigError naming the flag, the key file or commands[i]. @rt init-only
+OperatorSide OpenOperatorLink(const Cli& cli, const Scenario& scenario, bool realtime, const hal::Clock& loop_clock) {
   OperatorSide o;
   const bool lcm = cli.given("--lcm-url");
   if ((cli.given("--key-file") || cli.given("--lcm-log")) && !lcm)
@@ -231,7 +235,12 @@ OperatorSide OpenOperatorLink(const Cli& cli, const Scenario& scenario, bool rea
     if (cli.given("--key-file")) cc.key_file = cli.str("--key-file");
     if (cli.given("--lcm-log")) cc.log_file = cli.str("--lcm-log");
     o.mailbox = std::make_unique<hal::lcm::LinkMailbox>();
-    o.comms = std::make_unique<hal::lcm::LcmComms>(cc, *o.mailbox, nullptr);
+    o.obstacles = std::make_unique<hal::lcm::LcmObstacleSource>(loop_clock, cc.limits.obstacle_max_age_s,
+                                                                &hal::lcm::MonotonicNowNs);
+    o.comms = std::make_unique<hal::lcm::LcmComms>(cc, *o.mailbox, o.obstacles.get());
+    if (!scenario.obstacles.empty() && !cli.on("--quiet"))
+      std::fprintf(stderr, "strider-sim: note: with --lcm-url the controller sees the obstacles published on %s, "
+                           "not the scenario's (they stay in the world)\n", hal::lcm::kObstacleChannel);
     if (!o.comms->has_key())
       std::fprintf(stderr, "strider-sim: no --key-file: every operator command is rejected (no_key); the robot "
                            "stands and publishes telemetry\n");
@@ -277,18 +286,7 @@ void OperatorJson(JsonWriter& j, const OperatorSide& o, const RtLoop& loop, cons
         << e.command_seq << '\n';
     }
   } else if (o.comms) {
-    const hal::lcm::LinkStats ls = o.comms->stats();
-    j.Bool("key_loaded", o.comms->has_key());
-    j.Integer("commands_accepted", static_cast<long long>(ls.commands_accepted));
-    j.BeginObject("commands_rejected");
-    for (std::size_t i = 1; i < ls.commands_rejected.size(); ++i)
-      j.Integer(hal::lcm::ToString(static_cast<core::RejectReason>(i)), static_cast<long long>(ls.commands_rejected[i]));
-    j.EndObject();
-    j.Integer("heartbeats", static_cast<long long>(ls.heartbeats));
-    j.Integer("telemetry_published", static_cast<long long>(ls.telemetry_published));
-    j.Integer("events_published", static_cast<long long>(ls.events_published));
-    j.Integer("telemetry_drops", static_cast<long long>(ls.telemetry_drops));
-    j.Integer("event_drops", static_cast<long long>(ls.event_drops));
+    LinkJson(j, *o.comms, o.obstacles.get(), s);
   }
   j.EndObject();
 }
@@ -428,10 +426,12 @@ int Main(int argc, char** argv) {
   const auto expected_solves = static_cast<std::size_t>(duration / params.mpc.dt) + 16;
   SimObserver observer(world, scenario, cli.on("--ground-truth"), expected_solves);
   RealtimeSimClock rt_clock(world);
-  const hal::Hal hal = realtime ? hal::Hal{sim_hal.joints(), sim_hal.imu(), sim_hal.obstacles(), rt_clock}
+  const OperatorSide op = OpenOperatorLink(cli, scenario, realtime, rt_clock);
+  hal::ObstacleSource& obstacle_source =
+      op.obstacles ? static_cast<hal::ObstacleSource&>(*op.obstacles) : sim_hal.obstacles();
+  const hal::Hal hal = realtime ? hal::Hal{sim_hal.joints(), sim_hal.imu(), obstacle_source, rt_clock}
                                 : sim_hal.hal();
   RtLoop loop(hal, controller, desc, stack.loop_config(), &log, &observer);
-  const OperatorSide op = OpenOperatorLink(cli, scenario, realtime);
   loop.SetOperatorLink(op.link());
   if (!cli.on("--quiet"))
     std::printf("strider-sim: scenario '%s' (%.1f s, %s), output in %s\n", scenario.name.c_str(), duration,

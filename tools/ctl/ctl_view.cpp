@@ -63,6 +63,13 @@ std::string FormatStatus(const strider_lcm::telemetry_t& s, const LinkHealth& h)
   line += " faults=" + FaultNames(s.fault_mask);
   line += s.heartbeat_age < 0 ? std::string(" hb=-") : F(" hb=%.2fs", s.heartbeat_age);
   line += F(" link=%.0fHz key=%s rejected:", h.rate_hz, s.key_loaded ? "yes" : "NO") + Rejected(s.commands_rejected);
+  // Obstacles last, with their own reject counts (after the commands' so that a reason names one list).
+  line += F(" obstacles=%d/%s", s.obstacles,
+            s.obstacle_freshness == strider_lcm::telemetry_t::OBSTACLES_STALE   ? "stale"
+            : s.obstacle_freshness == strider_lcm::telemetry_t::OBSTACLES_FRESH ? "fresh"
+                                                                                : "-");
+  line += F(" accepted=%lld obstacles_rejected:", static_cast<long long>(s.obstacles_accepted)) +
+          Rejected(s.obstacles_rejected);
   return line;
 }
 
