@@ -13,3 +13,12 @@ if(TARGET strider-sim AND NOT STRIDER_SANITIZE)
             --ctl $<TARGET_FILE:strider-ctl> --inject $<TARGET_FILE:ops_inject> --work ${CMAKE_CURRENT_BINARY_DIR}/udpm)
   set_tests_properties(ops_udpm_sim_test PROPERTIES LABELS "ops" RUN_SERIAL TRUE TIMEOUT 180 SKIP_RETURN_CODE 77)
 endif()
+# The robot image end to end: strider-fw against strider-busim (socketpair CAN, bus-paced), its operator link and
+# perception over UDP multicast in a network namespace, strider-ctl and ops_inject (obstacles) on the other side.
+if(TARGET strider-fw AND TARGET strider-busim AND NOT STRIDER_SANITIZE)
+  add_test(NAME ops_fw_busim_test
+    COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_ops_fw_busim.py --fw $<TARGET_FILE:strider-fw>
+            --busim $<TARGET_FILE:strider-busim> --ctl $<TARGET_FILE:strider-ctl> --inject $<TARGET_FILE:ops_inject>
+            --work ${CMAKE_CURRENT_BINARY_DIR}/fw_busim)
+  set_tests_properties(ops_fw_busim_test PROPERTIES LABELS "ops" RUN_SERIAL TRUE TIMEOUT 180 SKIP_RETURN_CODE 77)
+endif()
