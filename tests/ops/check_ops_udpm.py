@@ -7,7 +7,8 @@ x up by > 0.5 m) and stands (the goal walk is Controller::Command's straight-lin
 along the heading toward it, so the goal yaw is not met and goal_reached stays false: strider-ctl exits 1 "stopped
 before the goal"); stop mid-walk -> stands short of the goal; the commanding ctl killed mid-walk (heartbeat loss)
 -> stands; a forged (other key), a replayed and two malformed commands -> counted per reason, no effect;
-estop -> damping; rt_heap_allocations == 0 in the summary.
+obstacles published over LCM reach the controller and go stale when perception falls silent, an out-of-range
+and a malformed obstacle message are counted; estop -> damping; rt_heap_allocations == 0 in the summary.
 
 Exit 0 pass, 1 fail, 77 skipped (no network namespace).
 usage: check_ops_udpm.py --sim SIM --ctl CTL --inject INJECT --work DIR"""
@@ -124,6 +125,22 @@ def inside(a):
         after = pos(line)
         check(line.startswith("mode=stand") and abs(after[0] - before[0]) < 0.02, "no effect: still standing")
 
+        # Perception over LCM (the sim as the robot: STRIDER_OBSTACLES replaces the world's truth): a few signed
+        # sets reach the controller, an out-of-range and a malformed one are counted and not taken, and with
+        # perception silent the set goes stale (standing: reported, nothing to stop).
+        check(run([a.inject, "--lcm-url", URL, "--key", key, "--what", "obstacles", "--obstacle", "%.2f,%.2f,0.1" %
+                   (after[0] + 1.0, after[1] + 1.5), "--rate", "20", "--duration", "0.3"])[0] == 0,
+              "perception published 0.3 s of obstacles")
+        check(run([a.inject, "--lcm-url", URL, "--key", key, "--what", "bad_obstacles"])[0] == 0,
+              "injected an out-of-range and a malformed obstacle message")
+        t0 = time.monotonic()
+        while time.monotonic() - t0 < 5:
+            line = ctl.status()
+            if "obstacles=1/stale" in line and "obstacles_rejected: malformed=1 out_of_range=1" in line:
+                break
+        check("obstacles=1/stale" in line and "obstacles_rejected: malformed=1 out_of_range=1" in line,
+              "obstacles taken, then stale; bad ones counted: " + line[line.find("obstacles="):])
+
         rc, o, _ = ctl.run("estop")
         check(rc == 0 and "mode=damping" in o and "estop" in o, "estop -> damping: " + o.strip()[:90])
     finally:
@@ -143,6 +160,10 @@ def inside(a):
     rej = op.get("commands_rejected", {})
     check(rej.get("bad_mac") == 1 and rej.get("replayed") == 1 and rej.get("malformed") == 2,
           "robot counters: bad_mac 1, replayed 1, malformed 2")
+    ob = op.get("obstacles", {})
+    check(ob.get("source") == "lcm" and ob.get("accepted", 0) >= 3 and ob.get("went_stale") == 1 and
+          ob.get("walks_stopped_stale") == 0 and ob.get("rejected", {}).get("out_of_range") == 1,
+          "robot obstacle counters: accepted, stale once (no walk to stop), out_of_range 1")
     check(elapsed <= 90.0, "robot run %.1f s (<= 90)" % elapsed)
     print("ops_udpm: %d checks failed" % len(FAILS) if FAILS else "ops_udpm: all checks passed")
     return 1 if FAILS else 0
