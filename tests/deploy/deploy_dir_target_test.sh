@@ -85,6 +85,20 @@ for kv in "Requires=strider-can.service" "After=strider-can.service" "Restart=on
           "LimitRTPRIO=99" "LimitMEMLOCK=infinity" 'ExecStart=/usr/bin/strider-fw $STRIDER_FW_ARGS'; do
   check "strider-fw.service: $kv" grep -qxF "$kv" "$fw_unit"
 done
+# [ops] The service stands and waits for the operator over LCM, with the key handed over as a systemd credential
+# (DynamicUser cannot read the root-owned 0600 key file), and runs without a key when there is none.
+for kv in "DynamicUser=yes" "LoadCredential=operator.key:/etc/strider/operator.key" "SetCredential=operator.key:none"; do
+  check "strider-fw.service: $kv" grep -qxF "$kv" "$fw_unit"
+done
+fw_args=$(sed -n 's/^Environment="STRIDER_FW_ARGS=\(.*\)"$/\1/p' "$fw_unit")
+for arg in "--scenario stand" "--until-stopped" "--lcm-url udpm://239.255.76.67:7667?ttl=0" "--key-credential operator.key"; do
+  check "strider-fw.service STRIDER_FW_ARGS has '$arg'" bash -c "[[ ' $fw_args ' == *' $arg '* ]]"
+done
+check "strider-fw.service runs no fixed duration (--until-stopped, no --duration)" bash -c "[[ '$fw_args' != *--duration* ]]"
+check "the package ships no operator key (nothing under /etc/strider)" bash -c \
+  "! dpkg-deb --fsys-tarfile '$deb' | tar -t | grep -Eq '^\./etc/strider/|operator\.key'"
+check "strider-fw accepts the unit's arguments (--help lists --until-stopped and --key-credential)" bash -c \
+  "'$usr/bin/strider-fw' --help | grep -q -- '--until-stopped' && '$usr/bin/strider-fw' --help | grep -q -- '--key-credential'"
 check "strider-fw.service sets no systemd scheduling (the program sets per-thread priorities)" \
   bash -c "! grep -Eq '^CPUScheduling' '$fw_unit'"
 for kv in "Type=oneshot" "RemainAfterExit=yes" "Before=strider-fw.service" \

@@ -22,3 +22,9 @@ if(TARGET strider-fw AND TARGET strider-busim AND NOT STRIDER_SANITIZE)
             --work ${CMAKE_CURRENT_BINARY_DIR}/fw_busim)
   set_tests_properties(ops_fw_busim_test PROPERTIES LABELS "ops" RUN_SERIAL TRUE TIMEOUT 180 SKIP_RETURN_CODE 77)
 endif()
+if(TARGET strider-fw)
+  add_test(NAME fw_key_credential_test
+    COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_fw_key_credential.py --fw $<TARGET_FILE:strider-fw>
+            --ctl $<TARGET_FILE:strider-ctl> --work ${CMAKE_CURRENT_BINARY_DIR}/key_credential)
+  set_tests_properties(fw_key_credential_test PROPERTIES LABELS "ops;deploy" TIMEOUT 120)
+endif()
