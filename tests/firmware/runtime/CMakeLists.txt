@@ -3,6 +3,7 @@
 # proofs (counter + Eigen's malloc guard), the callgrind tick budget, and the strider-jitter timing check.
 strider_add_test(NAME linear_histogram_test SRCS linear_histogram_test.cpp LABELS unit)
 strider_add_test(NAME rt_loop_mode_test SRCS rt_loop_mode_test.cpp LABELS unit DEPS strider::runtime)
+strider_add_test(NAME rt_loop_obstacle_stale_test SRCS rt_loop_obstacle_stale_test.cpp LABELS unit ops DEPS strider::runtime)
 # The log path's threads, built from its sources alone (so the TSan build needs no runtime library).
 set(LOG_PATH_SRCS ${PROJECT_SOURCE_DIR}/firmware/runtime/log_sink.cpp ${PROJECT_SOURCE_DIR}/firmware/runtime/flight_recorder.cpp
     ${PROJECT_SOURCE_DIR}/firmware/loaders/flight_log.cpp)
