@@ -79,6 +79,9 @@ def inside(a):
         line = ctl.wait_mode("stand", 20)
         check(line.startswith("mode=stand") and "key=yes" in line, "the robot stands, key loaded: " + line)
         x0 = pos(line)[0]
+        rate = re.search(r" link=(\d+)Hz", line)
+        check(rate is not None and int(rate.group(1)) >= 100, "telemetry >= 100 Hz over UDP multicast: %s" %
+              (rate.group(0).strip() if rate else "no link rate"))
 
         rc, o, err = ctl.run("goal", "1.5", "0.3", "0.5", extra=("--goal-timeout", "30"), timeout=45)
         line = ctl.status()
