@@ -33,27 +33,6 @@ Vec3 FootAt(const Pose& P, std::uint8_t foot, double width, double z) {
   return Vec3(P.x - std::sin(P.yaw) * h, P.y + std::cos(P.yaw) * h, z);
 }
 
-// Moves `c` into the reach box of `prev`; true when it had to.
-bool ClampToReach(const StepReach& r, const core::Contact& prev, core::Contact* c) {
-  const double cy = std::cos(prev.yaw), sy = std::sin(prev.yaw);
-  const double dx = c->p_WS.x() - prev.p_WS.x(), dy = c->p_WS.y() - prev.p_WS.y();
-  const double rx = cy * dx + sy * dy;
-  const double ry = -sy * dx + cy * dy;
-  const double s = Side(c->foot);  // a left contact lies to the left of the right one before it
-  const double dyaw = WrapAngle(c->yaw - prev.yaw);
-  const double cx = Clamp(rx, r.x_min_m, r.x_max_m);
-  const double cl = Clamp(s * ry, r.y_min_m, r.y_max_m);
-  const double cyaw = Clamp(dyaw, -r.yaw_max_rad, r.yaw_max_rad);
-  const bool changed = cx != rx || cl != s * ry || cyaw != dyaw;
-  if (changed) {
-    const double ly = s * cl;
-    c->p_WS.x() = prev.p_WS.x() + cy * cx - sy * ly;
-    c->p_WS.y() = prev.p_WS.y() + sy * cx + cy * ly;
-    c->yaw = prev.yaw + cyaw;
-  }
-  return changed;
-}
-
 // Steps needed from P to the goal by either strategy.
 double StepsOmni(const GoalGaitParams& p, const Pose& P, const Vec3& goal) {
   const double c = std::cos(goal.z()), s = std::sin(goal.z());
@@ -104,6 +83,26 @@ core::Status ValidateGoalGait(const GoalGaitParams& p) noexcept {
       p.max_turn_rad > r.yaw_max_rad + 1e-9)
     return core::Status::kInvalidInput;
   return core::Status::kOk;
+}
+
+bool ClampToReach(const StepReach& r, const core::Contact& prev, core::Contact* c) noexcept {
+  const double cy = std::cos(prev.yaw), sy = std::sin(prev.yaw);
+  const double dx = c->p_WS.x() - prev.p_WS.x(), dy = c->p_WS.y() - prev.p_WS.y();
+  const double rx = cy * dx + sy * dy;
+  const double ry = -sy * dx + cy * dy;
+  const double s = Side(c->foot);  // a left contact lies to the left of the right one before it
+  const double dyaw = WrapAngle(c->yaw - prev.yaw);
+  const double cx = Clamp(rx, r.x_min_m, r.x_max_m);
+  const double cl = Clamp(s * ry, r.y_min_m, r.y_max_m);
+  const double cyaw = Clamp(dyaw, -r.yaw_max_rad, r.yaw_max_rad);
+  const bool changed = cx != rx || cl != s * ry || cyaw != dyaw;
+  if (changed) {
+    const double ly = s * cl;
+    c->p_WS.x() = prev.p_WS.x() + cy * cx - sy * ly;
+    c->p_WS.y() = prev.p_WS.y() + sy * cx + cy * ly;
+    c->yaw = prev.yaw + cyaw;
+  }
+  return changed;
 }
 
 double ReachViolation(const StepReach& r, const core::Contact& prev, const core::Contact& c) noexcept {

@@ -67,6 +67,9 @@ std::uint8_t FirstSwingFoot(const core::Contact& left, const core::Contact& righ
 /// How far contact `c` is outside the reach of `prev` (0 inside) [m or rad, the largest excess]. @rt safe
 double ReachViolation(const StepReach& r, const core::Contact& prev, const core::Contact& c) noexcept;
 
+/// Moves contact `c` (x-y and yaw) to the nearest point of the reach box of `prev`; true when it had to. @rt safe
+bool ClampToReach(const StepReach& r, const core::Contact& prev, core::Contact* c) noexcept;
+
 /// Wraps an angle to [-pi, pi]. @rt safe
 double WrapAngle(double a) noexcept;
 

@@ -8,6 +8,7 @@
 #include <string>
 
 #include "control/core/status.hpp"
+#include "control/footstep/capture_step.hpp"
 #include "control/model/knee_coupling.hpp"
 #include "control/mpc/contact_schedule.hpp"
 #include "control/mpc/plan_interpolation.hpp"
@@ -87,6 +88,7 @@ void Controller::Init(const core::RobotDescription& desc, const ControllerParams
   if (p_.planner_period_ticks < 1) throw core::ConfigError("planner.period_ticks must be >= 1");
   swing_.Init(SwingConfig{p_.swing_height_m, p_.swing_sink_m, p_.swing_freeze_fraction});
   if (!(p_.mpc_stale_s > p_.mpc.dt)) throw core::ConfigError("mpc.stale_s must exceed the node time mpc.dt");
+  p_.capture.omega = std::sqrt(model::kGravity / p_.mpc.com_height);
 }
 
 void Controller::KinematicInput(const TickInput& in, estimation::EstimatorInput* e) noexcept {
@@ -461,6 +463,15 @@ void Controller::CommitFoothold(int foot, double t, const Vec3& p_WS) noexcept {
   }
 }
 
+void Controller::AdjustForCapture(double t) noexcept {
+  const Eigen::Vector2d xi = data_.com_position().head<2>() + data_.com_velocity().head<2>() / p_.capture.omega;
+  const footstep::CaptureResult r = footstep::AdjustForCapture(p_.capture, t, xi - ref_xi_, &nominal_);
+  if (r.adjusted == 0) return;
+  ++tel_.capture_adjustments;
+  tel_.capture_shift_max_m = std::max(tel_.capture_shift_max_m, r.first_shift.norm());
+  planned_ = nominal_;  // no obstacles: planned_ mirrors nominal_
+}
+
 mpc::SrbdState Controller::SnapshotState(double t) noexcept {
   mpc::SrbdState s;
   s.t = t;
@@ -504,6 +515,8 @@ void Controller::FillReference(double t, const core::MpcPlan* plan, wbc::WbcRefe
   }
   ref->posture = p_.posture;
   if (landed >= 0) ContinueGoalWalk(landed, t);  // the references above were taken from the plan before it
+  have_ref_xi_ = have_plan;
+  if (have_plan) ref_xi_ = sample.r.head<2>() + sample.rd.head<2>() / p_.capture.omega;
   if (have_plan) {
     ref->com_pos = sample.r;
     ref->com_vel = sample.rd;
@@ -564,7 +577,8 @@ core::Status Controller::Walk(const TickInput& in, core::JointCommandSet* cmd) n
   // plan stands.
   tel_.planner_reply = false;
   tel_.planner_stale_reply = false;
-  if (walking_ && in.obstacles != nullptr && in.obstacles->count > 0) {
+  planner_in_force_ = walking_ && in.obstacles != nullptr && in.obstacles->count > 0;
+  if (planner_in_force_) {
     const auto t0 = std::chrono::steady_clock::now();
     if (tick_ % static_cast<std::uint64_t>(p_.planner_period_ticks) == 0) {
       planner_request_.id = ++planner_request_id_;
@@ -608,6 +622,10 @@ core::Status Controller::Walk(const TickInput& in, core::JointCommandSet* cmd) n
   }
   // MPC snapshot on the node grid.
   if (t + 1e-9 >= next_mpc_t_) {
+    // Push recovery on the open floor only: with obstacles around, the footstep planner owns the footholds (its warm
+    // start and frozen contacts are keyed to the nominal sequence, which a shift would void).
+    if (p_.capture_enabled && walking_ && have_ref_xi_ && !planner_in_force_ && walk_status_.phase != WalkPhase::kIdle)
+      AdjustForCapture(t);
     mpc::MpcInput input;
     input.state = SnapshotState(t);
     input.plan = planned_;

@@ -71,6 +71,8 @@ struct Telemetry {
   double planner_inline_cpu_us = 0.0;  ///< planner_inline_us as thread CPU time
   double mpc_solve_ms = 0.0;  ///< wall-clock time of the solve whose result arrived this tick (mpc_completed)
   int mpc_iterations = 0;     ///< its Ipopt iterations
+  std::uint32_t capture_adjustments = 0;  ///< snapshots at which the capture-point adjustment moved footholds
+  double capture_shift_max_m = 0.0;       ///< largest first-foothold shift so far [m]
 };
 
 class Controller {
@@ -138,6 +140,8 @@ class Controller {
   void ContinueGoalWalk(int foot, double t) noexcept;
   /// Ends the walk at the first touchdown after t (kStop, heartbeat loss, goal given up).
   void StopAtNextTouchdown(double t) noexcept;
+  /// Push recovery: moves the next footholds by the DCM error against the MPC's reference (capture_step.hpp).
+  void AdjustForCapture(double t) noexcept;
 
   ControllerParams p_;
   MpcClient* mpc_ = nullptr;
@@ -164,6 +168,9 @@ class Controller {
   bool walking_ = false;
   WalkStatus walk_status_;
   // Goal walk (WalkCommand::Kind::kGoal): regenerated at every touchdown until the goal, the step or time limit.
+  bool planner_in_force_ = false;  ///< obstacles present: planned_ is the planner's, not a copy of nominal_
+  bool have_ref_xi_ = false;
+  Eigen::Vector2d ref_xi_ = Eigen::Vector2d::Zero();  ///< the MPC reference's DCM at the last tick [m]
   bool goal_walk_ = false;
   core::Vec3 stance_goal_ = core::Vec3::Zero();  ///< the goal as a stance-midpoint pose (base goal + base offset)
   Eigen::Vector2d base_to_stance_B_ = Eigen::Vector2d::Zero();  ///< standing: stance midpoint - base, base frame

@@ -6,6 +6,7 @@
 
 #include "control/core/robot_dims.hpp"
 #include "control/estimation/state_estimator.hpp"
+#include "control/footstep/capture_step.hpp"
 #include "control/footstep/footstep_optimiser.hpp"
 #include "control/locomotion/mpc_client.hpp"
 #include "control/locomotion/planner_client.hpp"
@@ -33,6 +34,10 @@ struct ControllerParams {
   double swing_height_m = 0.08;
   double swing_sink_m = 0.01;    ///< swing reference ends this far below the surface
   double swing_freeze_fraction = 0.8;  ///< the touchdown target is frozen for the last 20 % of a swing
+  /// Push recovery: capture-point step adjustment at every MPC snapshot (capture_step.hpp); omega is derived from
+  /// mpc.com_height at Init.
+  bool capture_enabled = true;
+  footstep::CaptureParams capture;
 };
 
 }  // namespace strider::locomotion

@@ -1,10 +1,11 @@
 # Obstacle campaign (issue 9): 100 walks past one or two spheres (radius 0.2-0.4 m) that enter from either side at
 # a random time (1-6 s), at up to 0.6 m/s, and stop on or near the path. Success: no fall, no robot-obstacle
-# contact, goal reached. Run: strider-sim --campaign firmware/campaigns/obstacles.yaml --out out/obstacles
+# contact, standing within 0.05 m / 0.1 rad of the goal pose.
+# Run: strider-sim --campaign firmware/campaigns/obstacles.yaml --out out/obstacles
 name: obstacles
 kind: obstacles
 seed: 1
-base: obstacle            # the walk (duration, steps, goal) of the built-in obstacle scenario
+base: obstacle_goal.yaml  # walk to a goal 3.2 m ahead (goal form; success = standing at the goal)
 obstacles:
   runs: 100
   count: [1, 2]

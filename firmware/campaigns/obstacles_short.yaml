@@ -4,7 +4,7 @@
 name: obstacles_short
 kind: obstacles
 seed: 11
-base: obstacle
+base: obstacle_goal.yaml  # walk to a goal 3.2 m ahead (goal form; success = standing at the goal)
 obstacles:
   runs: 10
   count: [1, 2]

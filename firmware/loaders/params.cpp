@@ -94,6 +94,11 @@ ControllerParams DefaultParams(const core::RobotDescription& desc) {
   // reachable but not balanceable with 0.15 s of double stance; the campaign figures behind 0.35 m are in
   // control/footstep/footstep_optimiser.cpp ("Constants").
   p.planner.rd_y_max_m = 0.35;
+  // ... and forward steps at most 0.30 m, backward 0.20 m (reach allows 0.40 / 0.25): a 0.40 + 0.40 m sequence is a
+  // 0.8 m swing in 0.6 s, after which the MPC cannot catch the CoM (measured: control/footstep/footstep_optimiser.cpp,
+  // "Constants").
+  p.planner.rd_x_max_m = 0.30;
+  p.planner.rd_x_min_m = -0.20;
 
   // MPC: mass and the locked inertia of the nominal stance, from the model (a temporary one: the parameters are
   // derived before the controller builds the program's model from the same description).
@@ -198,6 +203,13 @@ void ApplyParamsYaml(const std::string& yaml, const std::string& origin, Control
       f->Fail("rd_y_max_m", what);
     }
     f->Finish();
+  }
+  if (auto c = top.OptionalMap("capture")) {  // push recovery: capture-point step adjustment
+    p->capture_enabled = c->Bool("enabled", p->capture_enabled);
+    p->capture.gain = c->Double("gain", 0.0, 2.0, "", p->capture.gain);
+    p->capture.deadband_m = c->Double("deadband_m", 0.0, 0.5, "m", p->capture.deadband_m);
+    p->capture.max_steps = c->Int("max_steps", 1, 8, p->capture.max_steps);
+    c->Finish();
   }
   if (auto g = top.OptionalMap("gait")) {
     p->swing_height_m = g->Double("swing_height_m", 0.0, 0.3, "m", p->swing_height_m);

@@ -365,6 +365,8 @@ RunOutcome ReadOutcome(const std::string& dir, int exit_code, bool has_goal) {
   o.contact = o.collisions > 0;
   const std::string* goal = Find(m, "goal_reached");
   o.goal = goal != nullptr && *goal == "true";
+  const std::string* unreachable = Find(m, "goal_unreachable");  // goal-form walks (summary.json)
+  o.unreachable = unreachable != nullptr && *unreachable == "true";
   std::vector<std::string> ids;
   std::vector<long long> cycles;
   if (const std::string* faults = Find(m, "faults")) {
@@ -586,7 +588,7 @@ std::string ObstacleRunBlock(int i, std::uint64_t seed, const Scenario& s, const
 int RunObstacles(const CampaignSpec& spec, const std::string& exe, const std::string& out, bool quiet,
                  const Shard& shard) {
   const int n = spec.obstacles.runs;
-  const bool has_goal = spec.base.goal_x_m.has_value();
+  const bool has_goal = spec.base.goal_x_m.has_value() || spec.base.walk.goal.has_value();
   std::vector<int> mine;
   for (int i = 0; i < n; ++i)
     if (shard.Has(i)) mine.push_back(i);
