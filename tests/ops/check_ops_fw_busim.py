@@ -6,8 +6,8 @@ own, strider-ctl as the operator and ops_inject as perception (signed obstacles_
 
 Checks: the robot stands with the key loaded; obstacles published over LCM reach the controller (telemetry
 obstacles=1/fresh) and its footstep planner (summary planner.solves > 0: the planner runs only while walking with
-obstacles); goal X Y 0 -> it walks there (estimated base within 0.15 m of the goal, and strider-busim's ground truth
-moved the same way) and stands; an out-of-range and a malformed obstacle message are counted per reason and not
+obstacles); goal X Y 0 -> it walks there and stands (ctl: reached, estimated base within 0.05 m), then a second goal
+to the side and turned in the same session, and strider-busim's ground truth moved the same way; an out-of-range and a malformed obstacle message are counted per reason and not
 taken; stop mid-walk -> stands at the next double stance, short of the goal; perception silent mid-walk -> the
 obstacles go stale and the walk stops (walks_stopped_stale 1); rt_heap_allocations == 0 over it all.
 
@@ -149,8 +149,8 @@ def inside(a):
     ctl = Ctl(a.ctl, key)
     check(run([a.ctl, "keygen", key])[0] == 0, "keygen")
     t_start = time.monotonic()
-    # One walk per firmware session: a second operator walk after the first one ends falls in strider-fw +
-    # strider-busim (not in strider-sim; see the README), so goal, stop and stale each get a fresh robot.
+    # goal, stop and stale each get a fresh robot; the goal session walks twice (a second operator walk after the
+    # first one ended fell in strider-fw + strider-busim before goal walks started from the measured stance).
 
     # 1. goal, with perception publishing far to the side (the planner runs on it and leaves the steps alone),
     #    and bad obstacle messages counted, not taken.
@@ -165,11 +165,20 @@ def inside(a):
         rc, o, err = run(ctl.cmd("goal", "%.3f" % gx, "%.3f" % gy, "0", extra=("--goal-timeout", "30")), 45)
         line = ctl.status()
         x1, y1, _ = pos(line)
-        # ctl exits 0 when goal_reached (5 cm), 1 "stopped before the goal" when the interim straight-line walk
-        # ends farther (its last step overshoots by up to ~0.1 m here): the pose is the check.
-        check(rc in (0, 1) and line.startswith("mode=stand") and abs(x1 - gx) < 0.15 and abs(y1 - gy) < 0.15,
+        # ctl exits 0 when goal_reached: the estimated base within 5 cm / 0.1 rad, standing.
+        check(rc == 0 and line.startswith("mode=stand") and abs(x1 - gx) < 0.05 and abs(y1 - gy) < 0.05,
               "goal (%.2f, %.2f, 0): stands at (%.3f, %.3f) after %.1f s (ctl exit %d: %s)" %
               (gx, gy, x1, y1, time.monotonic() - t_goal, rc, (err.strip() or "reached")[:70]))
+        # A second goal in the same session, to the side and turned: the sequence starts from the stance it ended in.
+        g2 = (gx + 0.2, gy + 0.3, 0.5)
+        rc, o, err = run(ctl.cmd("goal", "%.3f" % g2[0], "%.3f" % g2[1], "%.3f" % g2[2],
+                                 extra=("--goal-timeout", "30")), 45)
+        line = ctl.status()
+        x2, y2, _ = pos(line)
+        check(rc == 0 and line.startswith("mode=stand") and abs(x2 - g2[0]) < 0.05 and abs(y2 - g2[1]) < 0.05,
+              "second goal (%.2f, %.2f, %.2f): stands at (%.3f, %.3f) (ctl exit %d: %s)" %
+              (g2[0], g2[1], g2[2], x2, y2, rc, (err.strip() or "reached")[:70]))
+        x1, y1 = x2, y2
         check(run([a.inject, "--lcm-url", URL, "--key", key, "--what", "bad_obstacles"])[0] == 0,
               "injected an out-of-range and a malformed obstacle message")
         line = ctl.wait(lambda s: obstacle_rejects(s).get("out_of_range") == 1 and
