@@ -43,7 +43,9 @@ enum class QpDetail : std::uint8_t {
 
 /// Solver settings. Tolerances act on row-normalised constraints (a / |a|, b / |a|), so they are distances in x.
 struct QpSolverConfig {
-  /// Cap on active-set changes (adds + drops) per Solve after the equality phase: bounds the solve time.
+  /// Cap on active-set changes (adds + drops) per Solve after the equality phase: bounds the solve time. Each
+  /// change costs O(n^2) flops; the equality phase and the warm-start factorisation (at most n factor updates) come
+  /// on top, so the solve's work is bounded by (fixed part) + max_iterations x (one change), whatever the data.
   int max_iterations = 500;
   /// A constraint is violated when its normalised residual is below -tol * (1 + |b| / |a|).
   double feasibility_tolerance = 1e-9;
@@ -54,7 +56,10 @@ struct QpSolverConfig {
   double pd_tolerance = 1e-13;
   /// H is rejected as not symmetric when |H_ij - H_ji| > tol * max |H_ij|.
   double symmetry_tolerance = 1e-10;
-  /// Start from the previous successful Solve's working set when (n, m_eq, m_in, bounds) are unchanged.
+  /// Start from the previous Solve's working set when (n, m_eq, m_in, bounds) are unchanged. The working set of a
+  /// solve stopped at max_iterations is kept as well (it is linearly independent and is trimmed to dual feasibility
+  /// like any other), so that a sequence of capped solves of slowly changing problems continues where the last one
+  /// stopped instead of starting over.
   bool warm_start = false;
 };
 
@@ -139,6 +144,10 @@ struct QpSolution {
   int iterations = 0;                            ///< active-set changes (adds + drops) after the equality phase
   double objective = 0.0;                        ///< 1/2 x^T H x + g^T x at x
   bool warm_started = false;                     ///< the previous working set was used
+  /// kIterationLimit only (0 otherwise): the largest violation of x over all constraints, in the solver's
+  /// normalised units (distance in x: (lower - a^T x) / |a|, |a_eq^T x - b_eq| / |a_eq|, x_lower - x_j, ...), for
+  /// the caller's check of the capped iterate. A kOk solution is feasible to feasibility_tolerance.
+  double max_violation = 0.0;
   QpDetail detail = QpDetail::kNone;
 };
 
@@ -168,7 +177,8 @@ class QpSolver {
   ///  - kOk: `solution` holds the minimiser, multipliers, working set, iterations and objective;
   ///  - kInfeasible: no feasible point (detail says whether the equalities already contradict each other);
   ///  - kIterationLimit: max_iterations reached; x is the last iterate of the dual method: dual feasible, but it
-  ///    may violate constraints not yet added (not a usable command without a check);
+  ///    may violate constraints not yet added (not a usable command without a check: max_violation says by how
+  ///    much); with warm_start its working set seeds the next Solve;
   ///  - kInvalidInput: sizes, non-finite data, lower > upper, H not symmetric or not positive definite (detail);
   ///  - kSolverFailure: a non-finite value appeared (detail kNumerical).
   /// @param problem  the QP (n vars, m_eq equalities, m_in two-sided rows, optional variable bounds)
@@ -212,6 +222,8 @@ class QpSolver {
   bool FindMostViolated(const Problem& p, int* id, int* sign) noexcept;
   void TryAddInitial(int id, int sign, const Problem& p) noexcept;
   Status Finish(const Problem& p, Solution* out, Status status, QpDetail detail, int iterations) noexcept;
+  double MaxViolation(const Problem& p) const noexcept;
+  void KeepWorkingSetForWarmStart(Index q_equalities) noexcept;
 
   QpSolverConfig config_;
   Index n_ = 0;

@@ -473,6 +473,7 @@ template <int MaxVars, int MaxEq, int MaxIneq>
 Status QpSolver<MaxVars, MaxEq, MaxIneq>::Solve(const Problem& p, Solution* out) noexcept {
   out->iterations = 0;
   out->warm_started = false;
+  out->max_violation = 0.0;
   out->detail = QpDetail::kNone;
   QpDetail detail = QpDetail::kNone;
   const Status valid = Validate(p, &detail);
@@ -581,6 +582,7 @@ Status QpSolver<MaxVars, MaxEq, MaxIneq>::Solve(const Problem& p, Solution* out)
     ComputeD(pid, psign, p);  // kept current through drops by DropFromWorkingSet
     for (;;) {
       if (iterations >= config_.max_iterations) {
+        KeepWorkingSetForWarmStart(q_equalities);
         return Finish(p, out, Status::kIterationLimit, QpDetail::kIterationLimit, iterations);
       }
       // Step 2(a): primal direction z = J2 d2, negative dual direction r = R^-1 d1.
@@ -646,7 +648,13 @@ Status QpSolver<MaxVars, MaxEq, MaxIneq>::Solve(const Problem& p, Solution* out)
   if (!x_.head(n_).allFinite() || !u_.head(q_).allFinite()) {
     return Finish(p, out, Status::kSolverFailure, QpDetail::kNumerical, iterations);
   }
-  // Keep the working set's inequalities for the next warm start.
+  KeepWorkingSetForWarmStart(q_equalities);
+  return Finish(p, out, Status::kOk, QpDetail::kNone, iterations);
+}
+
+// Keeps the working set's inequalities (entries q_equalities..q-1) for the next warm start.
+template <int MaxVars, int MaxEq, int MaxIneq>
+void QpSolver<MaxVars, MaxEq, MaxIneq>::KeepWorkingSetForWarmStart(Index q_equalities) noexcept {
   warm_valid_ = true;
   warm_n_ = n_;
   warm_m_eq_ = m_eq_;
@@ -658,7 +666,33 @@ Status QpSolver<MaxVars, MaxEq, MaxIneq>::Solve(const Problem& p, Solution* out)
     warm_sign_[static_cast<std::size_t>(warm_q_)] = active_sign_[static_cast<std::size_t>(k)];
     ++warm_q_;
   }
-  return Finish(p, out, Status::kOk, QpDetail::kNone, iterations);
+}
+
+// The largest normalised violation of x_ over every constraint (equalities as |residual|, both sides of every row
+// and bound); 0 when x_ is feasible. Rows that are zero count through their bounds (0 must lie in [lower, upper]).
+template <int MaxVars, int MaxEq, int MaxIneq>
+double QpSolver<MaxVars, MaxEq, MaxIneq>::MaxViolation(const Problem& p) const noexcept {
+  if (!x_.head(n_).allFinite()) return std::numeric_limits<double>::infinity();
+  double worst = 0.0;
+  for (Index i = 0; i < m_eq_; ++i) {
+    const double inv = inv_norm_[static_cast<std::size_t>(i)];
+    const double r = p.A_eq.row(i).dot(x_.head(n_)) - p.b_eq[i];
+    worst = std::max(worst, std::fabs(inv > 0.0 ? r * inv : r));
+  }
+  for (Index i = 0; i < m_in_; ++i) {
+    const double inv = inv_norm_[static_cast<std::size_t>(m_eq_ + i)];
+    const double ax = p.A_in.row(i).dot(x_.head(n_));
+    const double scale = inv > 0.0 ? inv : 1.0;
+    if (ax < p.lower[i]) worst = std::max(worst, (p.lower[i] - ax) * scale);
+    if (ax > p.upper[i]) worst = std::max(worst, (ax - p.upper[i]) * scale);
+  }
+  if (bounds_) {
+    for (Index j = 0; j < n_; ++j) {
+      if (x_[j] < p.x_lower[j]) worst = std::max(worst, p.x_lower[j] - x_[j]);
+      if (x_[j] > p.x_upper[j]) worst = std::max(worst, x_[j] - p.x_upper[j]);
+    }
+  }
+  return worst;
 }
 
 // Copies the iterate, converts the working-set multipliers back to the caller's constraints and sign convention
@@ -697,6 +731,7 @@ Status QpSolver<MaxVars, MaxEq, MaxIneq>::Finish(const Problem& p, Solution* out
   out->objective = 0.5 * x_.head(n).dot(w_.head(n)) + p.g.dot(x_.head(n));
   out->num_active = static_cast<int>(q_);
   out->iterations = iterations;
+  out->max_violation = status == Status::kIterationLimit ? MaxViolation(p) : 0.0;
   out->detail = detail;
   return status;
 }

@@ -518,7 +518,10 @@ TEST(QpSolverTest, IterationCapIsRespected) {
     EXPECT_EQ(h.sol->iterations, cap);
     EXPECT_EQ(h.sol->detail, QpDetail::kIterationLimit);
     EXPECT_TRUE(h.sol->x.allFinite());
+    // The capped iterate is reported with its violation (the constraints not yet added), for the caller's check.
+    EXPECT_GT(h.sol->max_violation, h.solver->config().feasibility_tolerance) << cap;
   }
+  EXPECT_EQ(free_run.sol->max_violation, 0.0);
   QpSolverConfig cfg;
   cfg.max_iterations = free_run.sol->iterations;
   Wbc exact(cfg);
