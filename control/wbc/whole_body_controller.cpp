@@ -9,6 +9,7 @@
 //                 angular-momentum damping, regularisation.
 #include "control/wbc/whole_body_controller.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "control/wbc/qp_solver_impl.hpp"
@@ -61,8 +62,11 @@ core::Status WholeBodyController::Init(const WbcConfig& config) {
                   (config.kd_swing.array() > 0.0).all() && (config.kp_stance.array() >= 0.0).all() &&
                   (config.kp_swing.array() >= 0.0).all();
   if (!ok) return core::Status::kInvalidInput;
+  if (!(config.qp.max_iterations >= 0) || !(config.capped_accept_violation >= 0.0)) return core::Status::kInvalidInput;
   cfg_ = config;
   qp_.set_config(config.qp);
+  qp_.ResetWarmStart();
+  stats_ = WbcStats{};
   ok_ = true;
   integrator_ok_ = false;
   return core::Status::kOk;
@@ -261,7 +265,27 @@ core::Status WholeBodyController::Step(model::RobotData& data, const WbcReferenc
   const core::Status st = qp_.Solve(prob_, &sol_);
   out->qp_status = st;
   out->qp_iterations = sol_.iterations;
-  if (st != core::Status::kOk) return st;
+  out->qp_warm_started = sol_.warm_started;
+  out->qp_capped = st == core::Status::kIterationLimit;
+  out->qp_violation = sol_.max_violation;
+  ++stats_.solves;
+  stats_.warm_started += sol_.warm_started ? 1U : 0U;
+  stats_.max_iterations_seen = std::max(stats_.max_iterations_seen, sol_.iterations);
+  ++stats_.iterations[static_cast<std::size_t>(std::clamp(sol_.iterations, 0, WbcStats::kIterationBins - 1))];
+  if (st == core::Status::kIterationLimit) {
+    // The capped iterate satisfies the equalities (floating-base dynamics, stance feet) exactly; it is commanded
+    // only when it also (nearly) satisfies every inequality, else the caller holds its previous command.
+    ++stats_.capped;
+    if (!(sol_.max_violation <= cfg_.capped_accept_violation)) {
+      ++stats_.capped_held;
+      return st;
+    }
+    ++stats_.capped_used;
+    stats_.max_violation_used = std::max(stats_.max_violation_used, sol_.max_violation);
+  } else if (st != core::Status::kOk) {
+    ++stats_.failed;
+    return st;
+  }
 
   const auto x = sol_.x.head(n);
   out->qdd = x.head<nq>();

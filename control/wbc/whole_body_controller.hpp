@@ -4,6 +4,7 @@
 #pragma once
 
 #include <array>
+#include <cstdint>
 
 #include "control/core/messages/joint_io.hpp"
 #include "control/core/robot_dims.hpp"
@@ -24,6 +25,43 @@ extern template class QpSolver<kWbcMaxVars, kWbcMaxEq, kWbcMaxIneq>;
 struct TaskGains {
   core::Vec3 kp = core::Vec3::Constant(50.0);
   core::Vec3 kd = core::Vec3::Constant(10.0);
+};
+
+/// The WBC's QP settings: warm started from the previous tick's working set (the problem changes little from tick
+/// to tick; a contact switch changes its size and starts cold), at most 60 active-set changes per tick. The cap is
+/// taken from the measured distribution (obstacles_short, 10 runs, cold start: p99 <= 28 per walking run, max 47
+/// outside a fall, 109 while falling; warm: see README) and bounds the QP's work per tick: ~30 us fixed part +
+/// ~2-3 us per change at n = 55 on the development VM (BM_WbcQpHard).
+inline QpSolverConfig DefaultWbcQpConfig() noexcept {
+  QpSolverConfig c;
+  c.max_iterations = 60;
+  c.warm_start = true;
+  return c;
+}
+
+/// Per-tick QP counters since Init (allocation-free: the iteration histogram has fixed bins).
+struct WbcStats {
+  static constexpr int kIterationBins = 256;  ///< bins 0..254 exact, 255 = 255 or more
+  std::uint64_t solves = 0;        ///< QP solves (Step calls that built a problem)
+  std::uint64_t warm_started = 0;  ///< of those, warm started from the previous working set
+  std::uint64_t capped = 0;        ///< stopped at qp.max_iterations
+  std::uint64_t capped_used = 0;   ///< capped, iterate within capped_accept_violation: commanded
+  std::uint64_t capped_held = 0;   ///< capped, iterate rejected: Step returned kIterationLimit (caller holds)
+  std::uint64_t failed = 0;        ///< any other non-kOk QP status
+  int max_iterations_seen = 0;
+  double max_violation_used = 0.0;  ///< largest violation of a capped iterate that was commanded
+  std::array<std::uint64_t, kIterationBins> iterations{};
+  /// Smallest k such that at least a fraction p of the solves took <= k iterations (0 without solves).
+  int IterationsQuantile(double p) const noexcept {
+    if (solves == 0) return 0;
+    const double target = p * static_cast<double>(solves);
+    std::uint64_t acc = 0;
+    for (int k = 0; k < kIterationBins; ++k) {
+      acc += iterations[static_cast<std::size_t>(k)];
+      if (static_cast<double>(acc) >= target) return k;
+    }
+    return kIterationBins - 1;
+  }
 };
 
 struct WbcConfig {
@@ -75,7 +113,12 @@ struct WbcConfig {
   double integrator_pos_leak_hz = 2.0;
   double integrator_max_pos_err = 0.2;  ///< [rad]
   double dt = 0.001;                    ///< control period [s]
-  QpSolverConfig qp;
+  /// A QP stopped at qp.max_iterations is commanded when its iterate (dual feasible, exact on the equalities: the
+  /// dynamics and the stance feet) violates no inequality by more than this, in the solver's normalised units (N for
+  /// the force rows, rad/s^2 for the velocity-limit bounds); otherwise Step returns kIterationLimit and the caller
+  /// holds its previous command. Either way the next tick's QP continues from the capped working set.
+  double capped_accept_violation = 1e-3;
+  QpSolverConfig qp = DefaultWbcQpConfig();
 };
 
 /// References for one tick, all in the world frame.
@@ -106,6 +149,9 @@ struct WbcOutput {
   std::array<std::array<core::Vec3, core::kWbcPointsPerFoot>, core::kNumFeet> corner_force{};
   int qp_iterations = 0;
   core::Status qp_status = core::Status::kNotInitialised;
+  bool qp_warm_started = false;
+  bool qp_capped = false;      ///< the QP stopped at its cap (see WbcConfig::capped_accept_violation)
+  double qp_violation = 0.0;   ///< capped: the iterate's largest normalised violation
 };
 
 /// @rt safe after Init: fixed-size workspaces, bounded QP iterations.
@@ -125,6 +171,8 @@ class WholeBodyController {
                     const core::ActuatedVector& qd, WbcOutput* out) noexcept;
 
   const WbcConfig& config() const noexcept { return cfg_; }
+  /// QP counters since Init. @rt safe
+  const WbcStats& stats() const noexcept { return stats_; }
 
  private:
   using Problem = Qp::Problem;
@@ -151,6 +199,7 @@ class WholeBodyController {
   core::ActuatedVector q_des_ = core::ActuatedVector::Zero();
   core::ActuatedVector qd_des_ = core::ActuatedVector::Zero();
   bool integrator_ok_ = false;
+  WbcStats stats_;
 };
 
 }  // namespace strider::wbc

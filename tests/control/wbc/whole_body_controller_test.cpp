@@ -176,6 +176,73 @@ TEST_F(WholeBodyControllerTest, RejectsBadInputWithoutTouchingTheOutput) {
   EXPECT_EQ(uninitialised.Init(bad), core::Status::kInvalidInput);
 }
 
+// The QP cap's fall-back: a capped iterate is commanded only within capped_accept_violation (then it is exact on
+// the dynamics), else Step returns kIterationLimit without touching the output; both are counted in stats().
+TEST_F(WholeBodyControllerTest, ACappedQpIsCheckedCountedAndEitherCommandedOrHeld) {
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  core::ReducedVector vr = core::ReducedVector::Zero();
+  for (int k = 6; k < core::kNvReduced; ++k) vr(k) = 0.3 * u(rng);
+  v_ = model::ExpandVelocity(vr);
+  Update();
+  WbcReference ref = Hold();
+  ref.com_pos += Vec3(0.02, -0.015, 0.01);
+  WbcOutput free_out;
+  ASSERT_EQ(wbc_.Step(data_, ref, Joints(), Rates(), &free_out), core::Status::kOk);
+  ASSERT_GE(free_out.qp_iterations, 3) << "the test needs a tick with active-set changes";
+  EXPECT_FALSE(free_out.qp_capped);
+  EXPECT_EQ(wbc_.stats().solves, 1u);
+  EXPECT_EQ(wbc_.stats().capped, 0u);
+
+  WbcConfig capped_cfg = cfg_;
+  capped_cfg.qp.max_iterations = 1;
+  capped_cfg.qp.warm_start = false;
+  WholeBodyController strict;
+  ASSERT_EQ(strict.Init(capped_cfg), core::Status::kOk);
+  WbcOutput held;
+  held.tau.setConstant(7.0);
+  EXPECT_EQ(strict.Step(data_, ref, Joints(), Rates(), &held), core::Status::kIterationLimit);
+  EXPECT_TRUE(held.qp_capped);
+  EXPECT_EQ(held.qp_iterations, 1);
+  EXPECT_GT(held.qp_violation, capped_cfg.capped_accept_violation);
+  EXPECT_EQ(held.tau(0), 7.0);  // no command from a rejected iterate: the caller holds its previous one
+  EXPECT_EQ(strict.stats().capped, 1u);
+  EXPECT_EQ(strict.stats().capped_held, 1u);
+  EXPECT_EQ(strict.stats().capped_used, 0u);
+
+  capped_cfg.capped_accept_violation = 1e9;  // accept any capped iterate: it is still dynamically consistent
+  WholeBodyController lenient;
+  ASSERT_EQ(lenient.Init(capped_cfg), core::Status::kOk);
+  WbcOutput used;
+  EXPECT_EQ(lenient.Step(data_, ref, Joints(), Rates(), &used), core::Status::kOk);
+  EXPECT_TRUE(used.qp_capped);
+  EXPECT_EQ(lenient.stats().capped_used, 1u);
+  EXPECT_EQ(lenient.stats().max_violation_used, used.qp_violation);
+  ExpectDynamicsConsistent(data_, cfg_, used);
+  EXPECT_GT((used.tau - free_out.tau).cwiseAbs().maxCoeff(), 0.0);
+}
+
+// With the default warm start the next tick continues from the previous working set (same problem: no change).
+TEST_F(WholeBodyControllerTest, TheQpIsWarmStartedAcrossTicksOfOneContactState) {
+  ASSERT_TRUE(cfg_.qp.warm_start);
+  WbcReference ref = Hold();
+  ref.com_pos += Vec3(0.02, -0.015, 0.01);
+  WbcOutput a, b;
+  ASSERT_EQ(wbc_.Step(data_, ref, Joints(), Rates(), &a), core::Status::kOk);
+  EXPECT_FALSE(a.qp_warm_started);
+  ASSERT_EQ(wbc_.Step(data_, ref, Joints(), Rates(), &b), core::Status::kOk);
+  EXPECT_TRUE(b.qp_warm_started);
+  EXPECT_EQ(b.qp_iterations, 0);
+  EXPECT_LE((a.tau - b.tau).cwiseAbs().maxCoeff(), 1e-9 * (1.0 + a.tau.cwiseAbs().maxCoeff()));
+  ref.stance = {true, false};  // a contact switch changes the QP's size: cold
+  ref.force[1].setZero();
+  ASSERT_EQ(wbc_.Step(data_, ref, Joints(), Rates(), &b), core::Status::kOk);
+  EXPECT_FALSE(b.qp_warm_started);
+  EXPECT_EQ(wbc_.stats().solves, 3u);
+  EXPECT_EQ(wbc_.stats().warm_started, 1u);
+  EXPECT_EQ(wbc_.stats().IterationsQuantile(1.0), wbc_.stats().max_iterations_seen);
+}
+
 TEST_F(WholeBodyControllerTest, StepDoesNotAllocate) {
   const WbcReference ref = Hold();
   WbcOutput out;
