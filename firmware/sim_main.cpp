@@ -535,6 +535,7 @@ int Main(int argc, char** argv) {
   MpcJson(j, mpc_client, setup.params.mpc_latency, observer.mpc_iterations_quantile(0.5),
           observer.mpc_iterations_quantile(0.99));
   PlannerJson(j, stack.planner_client(), setup.params.planner_latency);
+  WbcJson(j, controller.wbc().stats(), controller.wbc().config());
   j.Integer("rt_heap_allocations", static_cast<long long>(st.rt_heap_allocations));
   j.String("mode_final", ToString(loop.mode()));
   FaultsJson(j, loop.faults());

@@ -1,10 +1,11 @@
 // SPDX-License-Identifier: MIT
-// The "timing", "mpc" and "planner" parts of summary.json (strider-sim and strider-fw): the loop's timing
+// The "timing", "mpc", "planner" and "wbc" parts of summary.json (strider-sim and strider-fw): the loop's timing
 // statistics, the MPC's and the planner's counters and, in lockstep, the latency models the run used.
 #pragma once
 
 #include "control/locomotion/mpc_client.hpp"
 #include "control/locomotion/planner_client.hpp"
+#include "control/wbc/whole_body_controller.hpp"
 #include "firmware/runtime/json_writer.hpp"
 #include "firmware/runtime/rt_loop.hpp"
 #include "firmware/runtime/timing_stats.hpp"
@@ -67,6 +68,24 @@ inline void PlannerJson(JsonWriter& j, const locomotion::PlannerClient& planner,
     j.Integer("latency_exceeded", static_cast<long long>(c.latency_exceeded));
   }
   j.EndObject();
+}
+
+/// "wbc": the whole-body QP's per-tick counters (deterministic: iteration counts, never times) and its cap.
+inline void WbcJson(JsonWriter& j, const wbc::WbcStats& s, const wbc::WbcConfig& c) {
+  j.BeginObject("wbc")
+      .Integer("solves", static_cast<long long>(s.solves))
+      .Integer("warm_started", static_cast<long long>(s.warm_started))
+      .Integer("max_iterations_cap", c.qp.max_iterations)
+      .Integer("capped", static_cast<long long>(s.capped))
+      .Integer("capped_used", static_cast<long long>(s.capped_used))
+      .Integer("capped_held", static_cast<long long>(s.capped_held))
+      .Integer("failed", static_cast<long long>(s.failed))
+      .Number("capped_accept_violation", c.capped_accept_violation)
+      .Number("max_violation_used", s.max_violation_used)
+      .Integer("iterations_p50", s.IterationsQuantile(0.5))
+      .Integer("iterations_p99", s.IterationsQuantile(0.99))
+      .Integer("iterations_max", s.max_iterations_seen)
+      .EndObject();
 }
 
 /// "timing": the loop's statistics (wall clock) and the MPC's solve times.
