@@ -23,3 +23,6 @@ if(TARGET strider::runtime)
   strider_add_test(NAME whole_body_controller_test SRCS whole_body_controller_test.cpp LABELS unit no_alloc
                    DEPS strider::wbc strider::loaders strider::runtime)
 endif()
+
+# The whole-body QP at its hardest captured campaign ticks (fixtures/README.md): cap, capped-iterate check, warm start.
+strider_add_test(NAME wbc_qp_fixture_test SRCS wbc_qp_fixture_test.cpp LABELS unit DEPS strider::wbc)

@@ -9,6 +9,8 @@
 
 #include "control/wbc/qp_solver_impl.hpp"
 #include "tests/control/wbc/ipopt_qp_reference.hpp"
+#include "tests/control/wbc/wbc_qp_fixture.hpp"
+#include "tests/support/test_paths.hpp"
 #include "tests/control/wbc/qp_test_problems.hpp"
 
 namespace strider::wbc {
@@ -211,6 +213,24 @@ TEST(QpSolverIpoptTest, WbcStructuredProblemsMatchIpopt) {
   }
   Print("wbc-structured 55/18/100", stats);
   EXPECT_EQ(stats.problems, 40);
+}
+
+// The controller's hardest captured ticks (fixtures/README.md: 109 and 47 active-set changes cold).
+TEST(QpSolverIpoptTest, CapturedWbcTicksMatchIpopt) {
+  auto solver = std::make_unique<WbcQpSolver>();
+  Stats stats;
+  for (const char* name : {"falling_it109.txt", "falling_it109_prev.txt", "walking_it047.txt",
+                           "walking_it047_prev.txt"}) {
+    DenseQp qp;
+    std::string error;
+    ASSERT_TRUE(test::LoadWbcQpFixture(strider::test::SourcePath(std::string("tests/control/wbc/fixtures/") + name),
+                                       &qp, &error))
+        << error;
+    CheckAgainstIpopt(qp, solver.get(), &stats);
+    if (HasFatalFailure()) return;
+  }
+  Print("captured wbc ticks 55/18/65", stats);
+  EXPECT_EQ(stats.problems, 4);
 }
 
 }  // namespace
