@@ -24,9 +24,9 @@ if(STRIDER_WITH_IPOPT)
   target_link_libraries(strider-bench PRIVATE strider::mpc)
 endif()
 
-# Whole-body controller tick (model + dynamics + QP).
+# Whole-body controller tick (model + dynamics + QP): BM_WbcTick; the QP alone on captured hard ticks: BM_WbcQpHard.
 if(TARGET strider::runtime)
-  target_sources(strider-bench PRIVATE wbc_bench.cpp)
+  target_sources(strider-bench PRIVATE wbc_bench.cpp wbc_qp_hard_bench.cpp)
   target_link_libraries(strider-bench PRIVATE strider::wbc strider::loaders strider::runtime)
 endif()
 
@@ -49,3 +49,8 @@ endif()
 # BM_QpSolveWarm (drifting WBC-like ticks, 0 = cold, 1 = warm start).
 target_sources(strider-bench PRIVATE qp_bench.cpp)
 target_link_libraries(strider-bench PRIVATE strider::wbc)
+
+# strider-tick-floor: this machine's timing floor for a fixed ~60 us tick of arithmetic (wall and thread CPU per
+# chunk, per block of 16 000: the size of a campaign run), to tell a controller's worst case from the machine's.
+add_executable(strider-tick-floor tick_floor_main.cpp)
+target_link_libraries(strider-tick-floor PRIVATE strider::warnings)
