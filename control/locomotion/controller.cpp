@@ -253,6 +253,28 @@ core::Status Controller::Command(const WalkCommand& c, double t) noexcept {
   }
   if (c.kind != Kind::kGoal && c.kind != Kind::kVelocity) return core::Status::kInvalidInput;
   if (!(c.step_time_s > 3.0 * p_.mpc.dt) || c.step_time_s > 3.0) return core::Status::kInvalidInput;
+  if (!both_down && c.kind == Kind::kGoal && goal_walk_ && walk_status_.phase == WalkPhase::kWalking &&
+      c.step_time_s == goal_cmd_.step_time_s) {
+    // A new goal during a goal walk: the footsteps after the next touchdown go to it (the swing under way lands
+    // where it was going). The step limit starts again from here.
+    if (!(c.max_step_length_m >= 0.05)) return core::Status::kInvalidInput;
+    const double cg = std::cos(c.goal.z()), sg = std::sin(c.goal.z());
+    stance_goal_ = Vec3(c.goal.x() + cg * base_to_stance_B_.x() - sg * base_to_stance_B_.y(),
+                        c.goal.y() + sg * base_to_stance_B_.x() + cg * base_to_stance_B_.y(), c.goal.z());
+    goal_gait_.max_forward_m = std::min(c.max_step_length_m, goal_gait_.reach.x_max_m);
+    goal_cmd_ = c;
+    goal_t0_ = t;
+    goal_steps_at_start_ = walk_status_.steps_taken;
+    const double d = std::hypot(c.goal.x() - state_.q(0), c.goal.y() - state_.q(1));
+    goal_max_steps_ = c.max_steps > 0 ? c.max_steps
+                                      : static_cast<int>(2.0 * (2.0 * M_PI / goal_gait_.max_turn_rad +
+                                                                d / goal_gait_.max_forward_m)) + 16;
+    walk_status_.goal = c.goal;
+    walk_status_.goal_reached = false;
+    walk_status_.goal_unreachable = false;
+    ++walk_status_.commands;
+    return core::Status::kOk;
+  }
   if (!both_down) return core::Status::kWouldBlock;
   ResetStance();
   if (c.kind == Kind::kGoal) {

@@ -101,7 +101,8 @@ class Controller {
   /// A walk request from the operator or a scenario's timed commands, at time t [s]. kGoal and kVelocity start
   /// from double stance; kStop ends the walk at the next touchdown. Returns kOk (accepted), kInvalidInput (a field
   /// out of range: non-finite, step time without a single-stance node, goal farther than the plan can hold) or
-  /// kWouldBlock (not now: e.g. a goal while a step is under way). @rt safe
+  /// kWouldBlock (not now: a velocity command while walking, a goal during a velocity walk). A goal during a goal
+  /// walk replaces the goal from the next touchdown on. @rt safe
   core::Status Command(const WalkCommand& command, double t) noexcept;
   /// The walk as the controller sees it (updated every Walk() tick). @rt safe
   const WalkStatus& walk_status() const noexcept { return walk_status_; }

@@ -27,6 +27,11 @@ add_test(NAME scenario_goal_turn_sim_test
 add_test(NAME scenario_goal_obstacle_sim_test
   COMMAND ${CHECK} ${SIM} ${OUT}/goal_obstacle ${CMAKE_CURRENT_SOURCE_DIR}/goal_obstacle.yaml --expect
           ${COMMON_EXPECT} goal_reached=true --max goal_error_m=0.05 --min min_obstacle_clearance_m=0.0)
+# A goal during a goal walk replaces it (operator commands, lockstep).
+add_test(NAME scenario_goal_redirect_sim_test
+  COMMAND ${CHECK} ${SIM} ${OUT}/goal_redirect ${CMAKE_CURRENT_SOURCE_DIR}/goal_redirect.yaml --expect
+          ${COMMON_EXPECT} operator.applied=2 operator.refused=0 operator.goals_reached=1
+          operator.walk_goal_reached=true --max operator.walk_goal_distance_m=0.05)
 add_test(NAME scenario_walk_800hz_sim_test
   COMMAND ${CHECK} ${SIM} ${OUT}/walk800 walk --args "--config ${CMAKE_CURRENT_SOURCE_DIR}/rate_800hz.yaml"
           --expect ${COMMON_EXPECT} goal_reached=true)
@@ -34,7 +39,8 @@ add_test(NAME scenario_determinism_sim_test
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_determinism.py ${SIM} ${OUT}/determinism push 4
           --imu-noise)
 set_tests_properties(scenario_stand_sim_test scenario_walk_sim_test scenario_push_sim_test scenario_obstacle_sim_test
-                     scenario_goal_turn_sim_test scenario_goal_obstacle_sim_test scenario_walk_800hz_sim_test scenario_determinism_sim_test
+                     scenario_goal_turn_sim_test scenario_goal_obstacle_sim_test scenario_goal_redirect_sim_test
+                     scenario_walk_800hz_sim_test scenario_determinism_sim_test
                      PROPERTIES LABELS sim RUN_SERIAL TRUE TIMEOUT 900)
 
 # Real time, nothing paused (README "Allocation"): the obstacle walk paced by the wall clock with the MPC and the
