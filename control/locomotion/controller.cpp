@@ -267,8 +267,8 @@ core::Status Controller::Command(const WalkCommand& c, double t) noexcept {
     goal_steps_at_start_ = walk_status_.steps_taken;
     const double d = std::hypot(c.goal.x() - state_.q(0), c.goal.y() - state_.q(1));
     goal_max_steps_ = c.max_steps > 0 ? c.max_steps
-                                      : static_cast<int>(2.0 * (2.0 * M_PI / goal_gait_.max_turn_rad +
-                                                                d / goal_gait_.max_forward_m)) + 16;
+                                      : static_cast<int>(std::min(2.0 * (2.0 * M_PI / goal_gait_.max_turn_rad +
+                                                                         d / goal_gait_.max_forward_m), 1e6)) + 16;
     walk_status_.goal = c.goal;
     walk_status_.goal_reached = false;
     walk_status_.goal_unreachable = false;
@@ -316,7 +316,7 @@ core::Status Controller::Command(const WalkCommand& c, double t) noexcept {
     const double n_est = (std::fabs(footstep::WrapAngle(bearing - left.yaw)) +
                           std::fabs(footstep::WrapAngle(c.goal.z() - bearing))) / g.max_turn_rad +
                          d / g.max_forward_m;
-    goal_max_steps_ = c.max_steps > 0 ? c.max_steps : static_cast<int>(2.0 * n_est) + 16;
+    goal_max_steps_ = c.max_steps > 0 ? c.max_steps : static_cast<int>(std::min(2.0 * n_est, 1e6)) + 16;
     if (info.steps == 0) {  // already there
       walk_status_.goal_reached = true;
       walk_status_.active = Kind::kNone;
