@@ -197,6 +197,12 @@ void Controller::ScheduleGoal(const WalkCommand& walk, double start_s) {
   goal_scheduled_ = true;
 }
 
+Vec3 Controller::StanceGoal(const Vec3& base_goal) const noexcept {
+  const double c = std::cos(base_goal.z()), s = std::sin(base_goal.z());
+  return Vec3(base_goal.x() + c * base_to_stance_B_.x() - s * base_to_stance_B_.y(),
+              base_goal.y() + s * base_to_stance_B_.x() + c * base_to_stance_B_.y(), base_goal.z());
+}
+
 void Controller::ResetStance() noexcept {
   core::ContactPlan st{};
   st.count = 2;
@@ -258,9 +264,7 @@ core::Status Controller::Command(const WalkCommand& c, double t) noexcept {
     // A new goal during a goal walk: the footsteps after the next touchdown go to it (the swing under way lands
     // where it was going). The step limit starts again from here.
     if (!(c.max_step_length_m >= 0.05)) return core::Status::kInvalidInput;
-    const double cg = std::cos(c.goal.z()), sg = std::sin(c.goal.z());
-    stance_goal_ = Vec3(c.goal.x() + cg * base_to_stance_B_.x() - sg * base_to_stance_B_.y(),
-                        c.goal.y() + sg * base_to_stance_B_.x() + cg * base_to_stance_B_.y(), c.goal.z());
+    stance_goal_ = StanceGoal(c.goal);
     goal_gait_.max_forward_m = std::min(c.max_step_length_m, goal_gait_.reach.x_max_m);
     goal_cmd_ = c;
     goal_t0_ = t;
@@ -293,9 +297,7 @@ core::Status Controller::Command(const WalkCommand& c, double t) noexcept {
     const double t0 = std::max(next_mpc_t_, t) + p_.mpc.dt;
     core::ContactPlan plan;
     footstep::GoalPlanInfo info;
-    const double cg = std::cos(c.goal.z()), sg = std::sin(c.goal.z());
-    const Vec3 stance_goal(c.goal.x() + cg * base_to_stance_B_.x() - sg * base_to_stance_B_.y(),
-                           c.goal.y() + sg * base_to_stance_B_.x() + cg * base_to_stance_B_.y(), c.goal.z());
+    const Vec3 stance_goal = StanceGoal(c.goal);
     if (footstep::GoalPlan(g, first == core::kLeft ? left : right, first == core::kLeft ? right : left, t0,
                            stance_goal, &plan, &info) != core::Status::kOk)
       return core::Status::kInvalidInput;

@@ -136,6 +136,8 @@ class Controller {
   void FillReference(double t, const core::MpcPlan* plan, wbc::WbcReference* ref) noexcept;
   mpc::SrbdState SnapshotState(double t) noexcept;
   void CommitFoothold(int foot, double t, const core::Vec3& p_WS) noexcept;
+  /// The stance-midpoint pose that puts the base at `base_goal` (x, y, yaw). @rt safe
+  core::Vec3 StanceGoal(const core::Vec3& base_goal) const noexcept;
   /// Rebuilds nominal_ as the two-contact standing plan [left, right] at the measured soles (their last headings).
   void ResetStance() noexcept;
   /// Goal walk: regenerates the footsteps after the touchdown of `foot` at t toward the goal (goal_gait.hpp).
