@@ -25,22 +25,9 @@ import sys
 import time
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "support"))
-from udpm_netns import FAILS, URL, check, loopback_multicast, run_in_netns  # noqa: E402
+from udpm_netns import FAILS, URL, check, loopback_multicast, pos, run, run_in_netns  # noqa: E402
 
 NUM_BUSES = 5  # firmware/params/can_topology.yaml
-POS = re.compile(r"pos=\(([-\d.]+),([-\d.]+),([-\d.]+)\)")
-
-
-def run(args, timeout=60):
-    r = subprocess.run(args, capture_output=True, text=True, timeout=timeout)
-    return r.returncode, r.stdout, r.stderr
-
-
-def pos(line):
-    m = POS.search(line)
-    return tuple(float(v) for v in m.groups()) if m else (float("nan"),) * 3
-
-
 def obstacle_rejects(line):
     """The obstacles_rejected: part of a status line as {reason: count}."""
     tail = line.split("obstacles_rejected:", 1)[1] if "obstacles_rejected:" in line else ""

@@ -5,12 +5,26 @@ network namespace with multicast on its loopback (this kernel routes 239.0.0.0/8
 A test's main() calls run_in_netns(name, __file__, argv) unless it got --inside, and its inside() starts with
 loopback_multicast(name). Exit status 77 (skipped) when no namespace or no multicast route can be made."""
 import os
+import re
 import subprocess
 import sys
 
 URL = "udpm://239.255.76.67:7667?ttl=0"
 SKIP = 77
 FAILS = []
+POS = re.compile(r"pos=\(([-\d.]+),([-\d.]+),([-\d.]+)\)")
+
+
+def run(args, timeout=60):
+    """Runs a command to completion: (exit code, stdout, stderr)."""
+    r = subprocess.run(args, capture_output=True, text=True, timeout=timeout)
+    return r.returncode, r.stdout, r.stderr
+
+
+def pos(line):
+    """The pos=(x,y,z) of a strider-ctl status line (NaNs when there is none)."""
+    m = POS.search(line)
+    return tuple(float(v) for v in m.groups()) if m else (float("nan"),) * 3
 
 
 def check(ok, what):
