@@ -1,0 +1,4 @@
+# Goal walk ([robust] reference set: goals 4 m away in 8 directions, and goals with obstacles on the way).
+name: g6
+duration_s: 45
+walk: {goal: [-0.000, -4.000, 2.000], step_time_s: 0.75, start_s: 1.0}
