@@ -558,6 +558,11 @@ int Main(int argc, char** argv) {
     j.Bool("goal_reached", observer.goal_reached());
   }
   j.Integer("steps_taken", ws.steps_taken);
+  // Push recovery: MPC snapshots at which the capture-point adjustment moved footholds, and the largest first shift.
+  j.BeginObject("capture");
+  j.Integer("adjustments", static_cast<long long>(stack.controller().telemetry().capture_adjustments));
+  j.Number("shift_max_m", stack.controller().telemetry().capture_shift_max_m);
+  j.EndObject();
   LoopTimingJson(j, st, &observer.mpc_ms());
   MpcJson(j, mpc_client, setup.params.mpc_latency, observer.mpc_iterations_quantile(0.5),
           observer.mpc_iterations_quantile(0.99));
