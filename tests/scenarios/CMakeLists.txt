@@ -27,6 +27,10 @@ add_test(NAME scenario_goal_turn_sim_test
 add_test(NAME scenario_goal_obstacle_sim_test
   COMMAND ${CHECK} ${SIM} ${OUT}/goal_obstacle ${CMAKE_CURRENT_SOURCE_DIR}/goal_obstacle.yaml --expect
           ${COMMON_EXPECT} goal_reached=true --max goal_error_m=0.05 --min min_obstacle_clearance_m=0.0)
+# A goal given up at its step limit ends standing with goal_unreachable (not a fall).
+add_test(NAME scenario_goal_unreachable_sim_test
+  COMMAND ${CHECK} ${SIM} ${OUT}/goal_unreachable ${CMAKE_CURRENT_SOURCE_DIR}/goal_unreachable.yaml --expect
+          ${COMMON_EXPECT} goal_reached=false goal_unreachable=true --max steps_taken=6)
 # A goal during a goal walk replaces it (operator commands, lockstep).
 add_test(NAME scenario_goal_redirect_sim_test
   COMMAND ${CHECK} ${SIM} ${OUT}/goal_redirect ${CMAKE_CURRENT_SOURCE_DIR}/goal_redirect.yaml --expect
@@ -40,6 +44,7 @@ add_test(NAME scenario_determinism_sim_test
           --imu-noise)
 set_tests_properties(scenario_stand_sim_test scenario_walk_sim_test scenario_push_sim_test scenario_obstacle_sim_test
                      scenario_goal_turn_sim_test scenario_goal_obstacle_sim_test scenario_goal_redirect_sim_test
+                     scenario_goal_unreachable_sim_test
                      scenario_walk_800hz_sim_test scenario_determinism_sim_test
                      PROPERTIES LABELS sim RUN_SERIAL TRUE TIMEOUT 900)
 
