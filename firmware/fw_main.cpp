@@ -448,14 +448,7 @@ int Main(int argc, char** argv) {
       const locomotion::WalkStatus& w = controller.walk_status();
       j.BeginObject("operator");
       j.String("link", "lcm");
-      j.Integer("commands", static_cast<long long>(ops.commands));
-      j.Integer("applied", static_cast<long long>(ops.applied));
-      j.Integer("refused", static_cast<long long>(ops.refused));
-      j.Integer("estops", static_cast<long long>(ops.estops));
-      j.Integer("heartbeat_losses", static_cast<long long>(ops.heartbeat_losses));
-      j.Integer("goals_reached", static_cast<long long>(ops.goals_reached));
-      j.Integer("walk_commands", static_cast<long long>(w.commands));
-      j.Integer("steps_taken", w.steps_taken);
+      OperatorCountersJson(j, ops, w);
       LinkJson(j, *comms, lcm_obstacles, ops);
       j.EndObject();
     }

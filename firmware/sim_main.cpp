@@ -269,15 +269,7 @@ void OperatorJson(JsonWriter& j, const OperatorSide& o, const RtLoop& loop, cons
   const locomotion::WalkStatus& w = c.walk_status();
   j.BeginObject("operator");
   j.String("link", o.scripted ? "scripted" : "lcm");
-  j.Integer("commands", static_cast<long long>(s.commands));
-  j.Integer("applied", static_cast<long long>(s.applied));
-  j.Integer("refused", static_cast<long long>(s.refused));
-  j.Integer("estops", static_cast<long long>(s.estops));
-  j.Integer("heartbeat_losses", static_cast<long long>(s.heartbeat_losses));
-  j.Integer("goals_reached", static_cast<long long>(s.goals_reached));
-  j.Integer("events", static_cast<long long>(s.events));
-  j.Integer("walk_commands", static_cast<long long>(w.commands));
-  j.Integer("steps_taken", w.steps_taken);
+  OperatorCountersJson(j, s, w);
   j.Bool("walk_goal_reached", w.goal_reached);
   j.Numbers("walk_goal", {w.goal.x(), w.goal.y(), w.goal.z()});
   j.Number("walk_goal_distance_m", w.goal_distance_m);

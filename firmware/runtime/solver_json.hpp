@@ -101,4 +101,18 @@ inline void LoopTimingJson(JsonWriter& j, const LoopStats& st, const TimingStats
   j.EndObject();
 }
 
+/// The RT loop's operator-link counters and the controller's walk counters, inside summary.json's "operator"
+/// object (strider-sim and strider-fw alike).
+inline void OperatorCountersJson(JsonWriter& j, const OperatorStats& s, const locomotion::WalkStatus& w) {
+  j.Integer("commands", static_cast<long long>(s.commands));
+  j.Integer("applied", static_cast<long long>(s.applied));
+  j.Integer("refused", static_cast<long long>(s.refused));
+  j.Integer("estops", static_cast<long long>(s.estops));
+  j.Integer("heartbeat_losses", static_cast<long long>(s.heartbeat_losses));
+  j.Integer("goals_reached", static_cast<long long>(s.goals_reached));
+  j.Integer("events", static_cast<long long>(s.events));
+  j.Integer("walk_commands", static_cast<long long>(w.commands));
+  j.Integer("steps_taken", w.steps_taken);
+}
+
 }  // namespace strider::firmware
