@@ -528,7 +528,7 @@ int Main(int argc, char** argv) {
   j.Number("min_obstacle_clearance_m", scenario.obstacles.empty() ? std::numeric_limits<double>::quiet_NaN() : world.min_clearance());
   const core::Vec3 b = observer.final_base();
   j.Numbers("base_final_xyz", {b.x(), b.y(), b.z()});
-  const locomotion::WalkStatus& ws = stack.controller().walk_status();
+  const locomotion::WalkStatus& ws = controller.walk_status();
   bool goal_reached = observer.goal_reached();
   if (scenario.walk.goal) {
     // Goal form: the true base within the goal tolerance of the goal pose, the walk over, standing.
@@ -552,8 +552,8 @@ int Main(int argc, char** argv) {
   j.Integer("steps_taken", ws.steps_taken);
   // Push recovery: MPC snapshots at which the capture-point adjustment moved footholds, and the largest first shift.
   j.BeginObject("capture");
-  j.Integer("adjustments", static_cast<long long>(stack.controller().telemetry().capture_adjustments));
-  j.Number("shift_max_m", stack.controller().telemetry().capture_shift_max_m);
+  j.Integer("adjustments", static_cast<long long>(controller.telemetry().capture_adjustments));
+  j.Number("shift_max_m", controller.telemetry().capture_shift_max_m);
   j.EndObject();
   LoopTimingJson(j, st, &observer.mpc_ms());
   MpcJson(j, mpc_client, setup.params.mpc_latency, observer.mpc_iterations_quantile(0.5),

@@ -33,6 +33,12 @@ Vec3 FootAt(const Pose& P, std::uint8_t foot, double width, double z) {
   return Vec3(P.x - std::sin(P.yaw) * h, P.y + std::cos(P.yaw) * h, z);
 }
 
+// The midline pose a footstep stands beside (the inverse of FootAt).
+Pose MidlineOf(const core::Contact& c, double width) {
+  const double h = 0.5 * width * Side(c.foot);
+  return Pose{c.p_WS.x() + std::sin(c.yaw) * h, c.p_WS.y() - std::cos(c.yaw) * h, c.yaw};
+}
+
 // Steps needed from P to the goal by either strategy.
 double StepsOmni(const GoalGaitParams& p, const Pose& P, const Vec3& goal) {
   const double c = std::cos(goal.z()), s = std::sin(goal.z());
@@ -149,13 +155,7 @@ core::Status GoalPlan(const GoalGaitParams& p, const core::Contact& stance_next,
   out->contact[1] = stance_other;
   // The chain continues from the midline pose of the contact that landed last (half a step width beside it): the
   // stance midpoint lags it by half a step.
-  Pose P;
-  {
-    const double h = 0.5 * p.step_width_m * Side(stance_other.foot);
-    P.yaw = stance_other.yaw;
-    P.x = stance_other.p_WS.x() + std::sin(P.yaw) * h;
-    P.y = stance_other.p_WS.y() - std::cos(P.yaw) * h;
-  }
+  Pose P = MidlineOf(stance_other, p.step_width_m);
   // The stance already at the goal: both soles beside the goal pose.
   Pose G{goal.x(), goal.y(), goal.z()};
   auto beside_goal = [&](const core::Contact& c) {
@@ -195,11 +195,7 @@ core::Status GoalPlan(const GoalGaitParams& p, const core::Contact& stance_next,
     const core::Contact& prev = out->contact[static_cast<std::size_t>(n + 1)];
     if (ClampToReach(p.reach, prev, &ct)) {
       ++info->clamped;
-      // The midline follows the clamped footstep.
-      const double h = 0.5 * p.step_width_m * Side(foot);
-      Q.yaw = ct.yaw;
-      Q.x = ct.p_WS.x() + std::sin(Q.yaw) * h;
-      Q.y = ct.p_WS.y() - std::cos(Q.yaw) * h;
+      Q = MidlineOf(ct, p.step_width_m);  // the midline follows the clamped footstep
     }
     ++n;
     ct.t_touchdown = t0 + static_cast<double>(n) * T;
