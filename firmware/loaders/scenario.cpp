@@ -160,6 +160,14 @@ Scenario Read(YamlMap& top) {
   }
   if (top.Has("goal_x_m")) s.goal_x_m = top.Double("goal_x_m", -100.0, 100.0, "m");
   else top.Double("goal_x_m", -100.0, 100.0, "m", 0.0);  // marks the key as known
+  if (top.Has("end_when_settled_s")) {
+    s.end_when_settled_s = top.Double("end_when_settled_s", 0.5, 600.0, "s");
+    if (!s.walk.enabled) top.Fail("end_when_settled_s", "needs a walk (it ends the run after the walk is over)");
+    if (!s.commands.empty())
+      top.Fail("end_when_settled_s", "cannot be combined with commands (an operator may send another walk)");
+  } else {
+    top.Double("end_when_settled_s", 0.5, 600.0, "s", 1.0);  // marks the key as known
+  }
   top.Finish();
   return s;
 }
@@ -236,6 +244,7 @@ std::string ScenarioToYaml(const Scenario& s) {
     }
   }
   if (s.goal_x_m) o << "goal_x_m: " << *s.goal_x_m << "\n";
+  if (s.end_when_settled_s) o << "end_when_settled_s: " << *s.end_when_settled_s << "\n";
   if (!s.commands.empty()) {
     o << "commands:\n";
     for (const hal::ScriptStep& st : s.commands) {

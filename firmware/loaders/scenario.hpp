@@ -54,6 +54,10 @@ struct Scenario {
   std::vector<PushSpec> pushes;
   std::vector<ObstacleSpec> obstacles;
   std::optional<double> goal_x_m;  ///< goal_reached when the base passes it (along the walking heading)
+  /// `end_when_settled_s`: the run ends this long after the walk is over (the robot stands at its goal, or stopped
+  /// with goal_unreachable, or is in damping after a fault) with every obstacle at rest; duration_s stays the cap.
+  /// Lockstep scenario runs only (no operator commands). Absent: the run lasts duration_s.
+  std::optional<double> end_when_settled_s;
   /// Timed operator commands (`commands:`), played in loop time through hal::ScriptedOperatorLink: each entry has
   /// `at_s` and exactly one of `goal: [x, y, yaw]`, `velocity: [vx, vy, wz]`, `stop: true`, `stand: true`,
   /// `estop: true`, `link: lost|restored` (heartbeats stop / resume). Sorted by at_s, at most 64; the bounds of

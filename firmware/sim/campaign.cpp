@@ -244,6 +244,7 @@ std::string Digest(const CampaignSpec& spec) {
     for (const Range& r : {c.count, c.radius_m, c.entry_time_s, c.speed_mps, c.stop_x_m, c.stop_offset_m,
                            c.start_distance_m})
       os << ' ' << r.lo << ' ' << r.hi;
+    os << ' ' << c.goal_clearance_m;
   } else {
     const PushCampaign& p = spec.push;
     os << p.phases << ' ' << p.directions << ' ' << p.duration_s << ' ' << p.impulse_ns.lo << ' ' << p.impulse_ns.hi
@@ -274,6 +275,7 @@ struct RunOutcome {
   bool any_fault = false;
   int collisions = 0;
   int exit_code = 0;
+  long long side_switches = 0;  // summary planner.side_switches
   std::string first_fault;  // "" = none
   double first_fault_s = kNaN, first_contact_s = kNaN, fall_s = kNaN;
   std::string summary = "null";  // raw JSON
@@ -367,6 +369,10 @@ RunOutcome ReadOutcome(const std::string& dir, int exit_code, bool has_goal) {
   o.goal = goal != nullptr && *goal == "true";
   const std::string* unreachable = Find(m, "goal_unreachable");  // goal-form walks (summary.json)
   o.unreachable = unreachable != nullptr && *unreachable == "true";
+  if (const std::string* planner = Find(m, "planner")) {
+    const Members pm = ObjectMembers(*planner, dir + "/summary.json planner");
+    if (const std::string* sw = Find(pm, "side_switches")) o.side_switches = std::atoll(sw->c_str());
+  }
   std::vector<std::string> ids;
   std::vector<long long> cycles;
   if (const std::string* faults = Find(m, "faults")) {
@@ -530,10 +536,18 @@ std::string ObstacleDoc(Members doc, const std::vector<std::string>& runs, const
   std::map<std::string, int> counts;
   for (const char* k : kOutcomes) counts[k] = 0;
   std::vector<int> failed;
+  long long switches = 0, switch_max = 0;
+  int switch_runs = 0;
   for (const std::string& r : runs) {
     const Members m = ObjectMembers(r, "campaign.json run");
     const std::string outcome = Unquote(Need(m, "outcome", "campaign.json run"));
     ++counts[outcome];
+    if (const std::string* sw = Find(m, "side_switches")) {
+      const long long k = std::atoll(sw->c_str());
+      switches += k;
+      switch_max = std::max(switch_max, k);
+      switch_runs += k > 0 ? 1 : 0;
+    }
     if (outcome != "success") failed.push_back(std::atoi(Need(m, "index", "campaign.json run").c_str()));
   }
   const int n = static_cast<int>(runs.size()), ok = counts["success"];
@@ -543,7 +557,10 @@ std::string ObstacleDoc(Members doc, const std::vector<std::string>& runs, const
   for (const char* k : kOutcomes) t.Integer(k, counts[k]);
   t.EndObject().BeginArray("failed_runs");
   for (const int i : failed) t.Integer(nullptr, i);
-  t.EndArray().EndObject();
+  t.EndArray();
+  t.BeginObject("side_switches").Integer("total", switches).Integer("runs_with_any", switch_runs)
+      .Integer("max_per_run", switch_max).EndObject();
+  t.EndObject();
   doc.emplace_back("totals", Indent(t.str(), 2));
   if (counts_out != nullptr) *counts_out = counts;
   return WriteDoc(doc);
@@ -577,10 +594,13 @@ std::string ObstacleRunBlock(int i, std::uint64_t seed, const Scenario& s, const
         .EndObject();
   }
   j.EndArray();
+  if (s.walk.goal) j.Numbers("goal", {s.walk.goal->x(), s.walk.goal->y(), s.walk.goal->z()});
+  j.Number("duration_s", s.duration_s);
   j.String("outcome", o.outcome).Bool("success", o.outcome == "success").Bool("fell", o.fell).Bool("contact", o.contact);
   if (o.first_fault.empty()) j.Raw("first_fault", "null");
   else j.String("first_fault", o.first_fault);
   j.Number("first_fault_s", o.first_fault_s).Number("first_contact_s", o.first_contact_s).Number("fall_s", o.fall_s);
+  j.Integer("side_switches", o.side_switches);
   j.Integer("exit_code", o.exit_code).Raw("summary", o.summary).EndObject();
   return Indent(j.str(), 4);
 }
@@ -1056,6 +1076,7 @@ CampaignSpec LoadCampaign(const std::string& path) {
     c.stop_x_m = ReadRange(o, "stop_x_m", -100.0, 100.0, "m", c.stop_x_m);
     c.stop_offset_m = ReadRange(o, "stop_offset_m", -2.0, 2.0, "m", c.stop_offset_m);
     c.start_distance_m = ReadRange(o, "start_distance_m", 0.5, 20.0, "m", c.start_distance_m);
+    c.goal_clearance_m = o.Double("goal_clearance_m", 0.0, 5.0, "m", c.goal_clearance_m);
     o.Finish();
     top.OptionalMap("push");
   } else {
@@ -1077,6 +1098,35 @@ CampaignSpec LoadCampaign(const std::string& path) {
   top.Finish();
   return s;
 }
+
+namespace {
+
+// Moves the goal of `s` forward along `fwd` until it is `clearance` from every obstacle's surface at rest; the
+// duration grows by the steps of the added distance (max_step_length_m each).
+void ClearGoal(double clearance, const core::Vec3& fwd, Scenario* s) {
+  core::Vec3& goal = *s->walk.goal;
+  double moved = 0.0;
+  for (std::size_t pass = 0; pass <= s->obstacles.size(); ++pass) {
+    bool clear = true;
+    for (const ObstacleSpec& ob : s->obstacles) {
+      const double need = ob.size.x() + clearance;
+      const Eigen::Vector2d d(goal.x() - ob.stop_xyz.x(), goal.y() - ob.stop_xyz.y());
+      if (d.norm() >= need) continue;
+      // The larger root of |d + t fwd| = need: the first clear point ahead.
+      const double along = d.x() * fwd.x() + d.y() * fwd.y();
+      const double t = -along + std::sqrt(std::max(0.0, along * along - (d.squaredNorm() - need * need)));
+      goal.x() += t * fwd.x();
+      goal.y() += t * fwd.y();
+      moved += t;
+      clear = false;
+    }
+    if (clear) break;
+  }
+  if (moved > 0.0)
+    s->duration_s += std::ceil(moved / s->walk.max_step_length_m) * s->walk.step_time_s;
+}
+
+}  // namespace
 
 Scenario GenerateObstacleRun(const CampaignSpec& spec, int i) {
   Rng rng(spec.seed * 0x100000001B3ULL + static_cast<std::uint64_t>(i) * 7919ULL + 17ULL);
@@ -1106,6 +1156,7 @@ Scenario GenerateObstacleRun(const CampaignSpec& spec, int i) {
     prev_x = x;
     prev_r = r;
   }
+  if (s.walk.goal && c.goal_clearance_m > 0.0) ClearGoal(c.goal_clearance_m, fwd, &s);
   return s;
 }
 

@@ -27,6 +27,11 @@ struct ObstacleCampaign {
   Range stop_x_m{1.0, 2.0};        ///< where along the walking direction it stops
   Range stop_offset_m{-0.15, 0.15};  ///< lateral offset of the stop point from the path ("on or near the path")
   Range start_distance_m{1.2, 2.0};  ///< lateral distance it comes from (either side, chosen at random)
+  /// Goal-form base: the goal is moved forward along the walking direction until the robot standing there is at
+  /// least this far from every obstacle's surface at rest (its torso disk 0.38 m + the planner's 0.2 m activation
+  /// distance + 0.22 m to approach), so that a sphere stopping on the goal does not make the run unreachable by
+  /// construction; the duration grows by the steps the longer walk needs. 0: the goal stays where the base has it.
+  double goal_clearance_m = 0.8;
 };
 
 struct PushCampaign {

@@ -123,5 +123,22 @@ TEST(ScenarioTest, GoalFormErrorsNameTheField) {
   EXPECT_NE(ErrorOf(head + "goal: [1, 0, 0], timeout_s: -1}\n").find("timeout_s"), std::string::npos);
 }
 
+TEST(ScenarioTest, EndWhenSettledReadsBackAndItsErrorsNameTheKey) {
+  const std::string walk = "name: e\nduration_s: 20\nwalk: {goal: [1, 0, 0]}\n";
+  const Scenario s = ParseScenario(walk + "end_when_settled_s: 2.5\n", "e.yaml");
+  ASSERT_TRUE(s.end_when_settled_s.has_value());
+  EXPECT_DOUBLE_EQ(*s.end_when_settled_s, 2.5);
+  const Scenario back = ParseScenario(ScenarioToYaml(s), "back.yaml");
+  EXPECT_EQ(back.end_when_settled_s, s.end_when_settled_s);
+  EXPECT_FALSE(ParseScenario(walk, "e.yaml").end_when_settled_s.has_value()) << "absent: the run lasts duration_s";
+  const std::string range = ErrorOf(walk + "end_when_settled_s: 0.1\n");
+  EXPECT_NE(range.find("end_when_settled_s"), std::string::npos) << range;
+  EXPECT_NE(range.find("0.5"), std::string::npos) << range;
+  const std::string no_walk = ErrorOf("name: e\nduration_s: 20\nend_when_settled_s: 2\n");
+  EXPECT_NE(no_walk.find("needs a walk"), std::string::npos) << no_walk;
+  const std::string cmds = ErrorOf(walk + "end_when_settled_s: 2\ncommands:\n  - {at_s: 2, stop: true}\n");
+  EXPECT_NE(cmds.find("commands"), std::string::npos) << cmds;
+}
+
 }  // namespace
 }  // namespace strider::firmware
