@@ -423,7 +423,7 @@ int Main(int argc, char** argv) {
     j.Integer("overruns", static_cast<long long>(st.overruns));
     LoopTimingJson(j, st, nullptr);
     MpcJson(j, mpc_client, params.mpc_latency, -1.0, -1.0);
-    PlannerJson(j, stack.planner_client(), params.planner_latency);
+    PlannerJson(j, stack.planner_client(), params.planner_latency, stack.controller().telemetry().planner_side_switches);
     FaultsJson(j, faults, [&bus](const core::FaultRecord& r) { return FaultTarget(r, bus); });
     j.BeginArray("buses");
     for (int b = 0; b < bus.num_buses(); ++b) {

@@ -99,6 +99,7 @@ class SimObserver final : public TickObserver {
     const core::Vec3 est(rec->state.est[0], rec->state.est[1], rec->state.est[2]);
     max_est_error_ = std::max(max_est_error_, (est - gt.q.head<3>()).norm());
     if (mode == Mode::kWalk) walked_ = true;
+    if (end_ != nullptr) CheckSettled(t, mode);
     final_base_ = gt.q.head<3>();
     final_base_est_ = est;
     final_yaw_ = std::atan2(2.0 * (qb.w() * qb.z() + qb.x() * qb.y()), 1.0 - 2.0 * (qb.y() * qb.y() + qb.z() * qb.z()));
@@ -115,6 +116,19 @@ class SimObserver final : public TickObserver {
 
   // The sole frame in the ankle_ie body (URDF l/r_foot_contact).
   static inline const core::Vec3 kSoleInAnkle = core::Vec3(0, 0, -0.0877995);
+
+  /// end_when_settled_s: ask `loop` to exit `after_s` after the walk is over (the controller idle after walking, or
+  /// damping) with every scenario obstacle at rest. @rt init-only
+  void EndWhenSettled(RtLoop* loop, const locomotion::Controller* controller, double after_s) {
+    end_ = loop;
+    controller_ = controller;
+    end_after_s_ = after_s;
+    obstacles_rest_s_ = 0.0;
+    for (const ObstacleSpec& ob : scenario_.obstacles)
+      obstacles_rest_s_ = std::max(obstacles_rest_s_, ob.move_start_s + ob.move_duration_s);
+  }
+  /// The time the run was found settled (NaN: never). 
+  double settled_at() const { return settled_at_; }
 
   bool fell() const { return fell_; }
   double fell_at() const { return fell_at_; }
@@ -135,8 +149,26 @@ class SimObserver final : public TickObserver {
   const core::Vec3& final_base_est() const { return final_base_est_; }
 
  private:
+  void CheckSettled(double t, Mode mode) noexcept {
+    const locomotion::WalkStatus& ws = controller_->walk_status();
+    if (ws.phase != locomotion::WalkPhase::kIdle) walk_started_ = true;
+    const bool over = mode == Mode::kDamping || (walk_started_ && ws.phase == locomotion::WalkPhase::kIdle);
+    if (!over || t < obstacles_rest_s_) {
+      settled_at_ = std::numeric_limits<double>::quiet_NaN();
+      return;
+    }
+    if (std::isnan(settled_at_)) settled_at_ = t;
+    if (t - settled_at_ >= end_after_s_) end_->RequestExit();
+  }
+
   sim::World& world_;
   const Scenario& scenario_;
+  RtLoop* end_ = nullptr;
+  const locomotion::Controller* controller_ = nullptr;
+  double end_after_s_ = 0.0;
+  double obstacles_rest_s_ = 0.0;
+  bool walk_started_ = false;
+  double settled_at_ = std::numeric_limits<double>::quiet_NaN();
   bool use_truth_;
   core::RobotState truth_state_;
   core::Vec3 heading_ = core::Vec3::UnitX();
@@ -431,6 +463,10 @@ int Main(int argc, char** argv) {
                                 : sim_hal.hal();
   RtLoop loop(hal, controller, desc, stack.loop_config(), &log, &observer);
   loop.SetOperatorLink(op.link());
+  if (scenario.end_when_settled_s) {
+    if (realtime) throw UsageError{"strider-sim: end_when_settled_s (scenario key) is lockstep only (not with --realtime)"};
+    observer.EndWhenSettled(&loop, &controller, *scenario.end_when_settled_s);
+  }
   if (!cli.on("--quiet"))
     std::printf("strider-sim: scenario '%s' (%.1f s, %s), output in %s\n", scenario.name.c_str(), duration,
                 realtime ? "real time" : "lockstep", out.c_str());
@@ -554,11 +590,15 @@ int Main(int argc, char** argv) {
   j.BeginObject("capture");
   j.Integer("adjustments", static_cast<long long>(controller.telemetry().capture_adjustments));
   j.Number("shift_max_m", controller.telemetry().capture_shift_max_m);
+  j.Integer("timing_advances", static_cast<long long>(controller.telemetry().capture_advances));
+  j.Number("advance_max_s", controller.telemetry().capture_advance_max_s);
+  j.Integer("lateral_margin_moves", static_cast<long long>(controller.telemetry().capture_lateral));
+  j.Number("lateral_margin_max_m", controller.telemetry().capture_lateral_max_m);
   j.EndObject();
   LoopTimingJson(j, st, &observer.mpc_ms());
   MpcJson(j, mpc_client, setup.params.mpc_latency, observer.mpc_iterations_quantile(0.5),
           observer.mpc_iterations_quantile(0.99));
-  PlannerJson(j, stack.planner_client(), setup.params.planner_latency);
+  PlannerJson(j, stack.planner_client(), setup.params.planner_latency, controller.telemetry().planner_side_switches);
   WbcJson(j, controller.wbc().stats(), controller.wbc().config());
   j.Integer("rt_heap_allocations", static_cast<long long>(st.rt_heap_allocations));
   j.String("mode_final", ToString(loop.mode()));

@@ -9,20 +9,21 @@
 
 namespace strider::footstep {
 
-CaptureResult AdjustForCapture(const CaptureParams& p, double t, const Eigen::Vector2d& dxi,
-                               core::ContactPlan* plan) noexcept {
+namespace {
+
+constexpr double kEps = 1e-9;
+
+// The first contact touching down after t (-1: none).
+int NextTouchdown(double t, const core::ContactPlan& plan) noexcept {
+  for (int j = 0; j < plan.count; ++j)
+    if (plan.contact[static_cast<std::size_t>(j)].t_touchdown > t) return j;
+  return -1;
+}
+
+// The foothold adjustment for the error e0 at t on `plan` as timed; plan->seq untouched.
+CaptureResult Footholds(const CaptureParams& p, double t, const Eigen::Vector2d& e0, core::ContactPlan* plan) noexcept {
   CaptureResult out;
-  if (plan == nullptr || !dxi.allFinite() || !std::isfinite(t) || !(p.omega > 0.0)) return out;
-  const double n = dxi.norm();
-  if (!(n > p.deadband_m)) return out;
-  const Eigen::Vector2d e0 = dxi * ((n - p.deadband_m) / n) * p.gain;
-  // First contact that touches down after t; the adjustable ones start min_lead_s later.
-  int j0 = -1;
-  for (int j = 0; j < plan->count; ++j)
-    if (plan->contact[static_cast<std::size_t>(j)].t_touchdown > t) {
-      j0 = j;
-      break;
-    }
+  const int j0 = NextTouchdown(t, *plan);
   if (j0 < 1) return out;
   Eigen::Vector2d e = e0 * std::exp(p.omega * (plan->contact[static_cast<std::size_t>(j0)].t_touchdown - t));
   Eigen::Vector2d moved = Eigen::Vector2d::Zero();  // shift of the footholds after the last adjusted one
@@ -54,8 +55,115 @@ CaptureResult AdjustForCapture(const CaptureParams& p, double t, const Eigen::Ve
     }
   }
   for (; j < plan->count; ++j) plan->contact[static_cast<std::size_t>(j)].p_WS.head<2>() += moved;
-  if (out.adjusted > 0) ++plan->seq;
   return out;
+}
+
+// Every contact event (touchdown, liftoff) later than `after` comes `advance` earlier; false (plan then unusable)
+// when that breaks a bound: an event at or before t, a swing shorter than min_swing_s, a swing under way past
+// max_swing_phase, a double stance shorter than min_double_stance_s, or no foot on the ground.
+bool Advance(const CaptureParams& p, double t, double after, double advance, core::ContactPlan* plan) noexcept {
+  const int n = plan->count;
+  for (int k = 0; k < n; ++k) {
+    core::Contact& c = plan->contact[static_cast<std::size_t>(k)];
+    for (double* e : {&c.t_touchdown, &c.t_liftoff}) {
+      if (!std::isfinite(*e) || *e <= after + kEps) continue;
+      *e -= advance;
+      if (*e <= t + kEps) return false;
+    }
+  }
+  for (int k = 0; k < n; ++k) {
+    const core::Contact& c = plan->contact[static_cast<std::size_t>(k)];
+    if (c.t_touchdown > t + kEps) {
+      // The swing into contact k: from the same foot's previous contact.
+      for (int j = k - 1; j >= 0; --j) {
+        const core::Contact& q = plan->contact[static_cast<std::size_t>(j)];
+        if (q.foot != c.foot) continue;
+        const double swing = c.t_touchdown - q.t_liftoff;
+        if (swing < p.min_swing_s - kEps) return false;
+        if (q.t_liftoff <= t && (t - q.t_liftoff) / swing > p.max_swing_phase) return false;
+        break;
+      }
+    }
+    if (std::isfinite(c.t_liftoff) && c.t_liftoff > t + kEps) {
+      // The other foot holds the robot from before the liftoff (a double stance) until after it.
+      bool held = false;
+      for (int j = 0; j < n && !held; ++j) {
+        const core::Contact& o = plan->contact[static_cast<std::size_t>(j)];
+        if (o.foot == c.foot || o.t_touchdown > c.t_liftoff || o.t_liftoff <= c.t_liftoff) continue;
+        held = c.t_liftoff - o.t_touchdown >= p.min_double_stance_s - kEps;
+      }
+      if (!held) return false;
+    }
+  }
+  return true;
+}
+
+}  // namespace
+
+CaptureResult AdjustForCapture(const CaptureParams& p, double t, const Eigen::Vector2d& dxi,
+                               core::ContactPlan* plan) noexcept {
+  CaptureResult out;
+  if (plan == nullptr || !dxi.allFinite() || !std::isfinite(t) || !(p.omega > 0.0)) return out;
+  const double n = dxi.norm();
+  if (!(n > p.deadband_m)) return out;
+  const Eigen::Vector2d e0 = dxi * ((n - p.deadband_m) / n) * p.gain;
+  core::ContactPlan best = *plan;
+  out = Footholds(p, t, e0, &best);
+  if (out.adjusted == 0) return out;
+  const int j0 = NextTouchdown(t, *plan);
+  if (p.max_advance_nodes > 0 && p.node_s > 0.0 && out.residual.norm() > p.min_gain_m) {
+    // Events at or before `after` stay: a touchdown inside min_lead_s lands as planned.
+    const double t0 = plan->contact[static_cast<std::size_t>(j0)].t_touchdown;
+    const double after = t0 - t < p.min_lead_s ? t0 : t;
+    core::ContactPlan timed{};
+    core::ContactPlan cand{};
+    CaptureResult timed_out;
+    for (int k = 1; k <= p.max_advance_nodes; ++k) {
+      cand = *plan;
+      if (!Advance(p, t, after, k * p.node_s, &cand)) break;  // every bound only tightens with the advance
+      CaptureResult r = Footholds(p, t, e0, &cand);
+      if (r.adjusted == 0) continue;
+      if (timed_out.adjusted == 0 || r.residual.norm() < timed_out.residual.norm()) {
+        r.advance_s = k * p.node_s;
+        timed_out = r;
+        timed = cand;
+      }
+    }
+    if (timed_out.adjusted > 0 && timed_out.residual.norm() <= out.residual.norm() - p.min_gain_m) {
+      out = timed_out;
+      best = timed;
+    }
+  }
+  const std::uint32_t seq = plan->seq;
+  *plan = best;
+  plan->seq = seq + 1;
+  return out;
+}
+
+Eigen::Vector2d AdjustForLateralMargin(const CaptureParams& p, const PredictedDcm* pred, int n,
+                                       core::ContactPlan* plan) noexcept {
+  const Eigen::Vector2d none = Eigen::Vector2d::Zero();
+  if (plan == nullptr || pred == nullptr || !p.lateral_margin) return none;
+  for (int k = 0; k < n; ++k) {
+    const PredictedDcm& d = pred[k];
+    if (d.contact < 1 || d.contact >= plan->count || !d.xi.allFinite()) continue;
+    core::Contact& c = plan->contact[static_cast<std::size_t>(d.contact)];
+    if (std::fabs(c.t_touchdown - d.t_touchdown) > kEps) continue;
+    const Eigen::Vector2d lateral(-std::sin(c.yaw), std::cos(c.yaw));  // the foot's left
+    const double side = c.foot == core::kLeft ? 1.0 : -1.0;
+    const double out = side * lateral.dot(d.xi - c.p_WS.head<2>());  // > 0: the DCM outside the foot
+    if (!(out > p.lateral_trigger_m)) continue;
+    const Eigen::Vector2d before = c.p_WS.head<2>();
+    c.p_WS.head<2>() = before + (out + p.lateral_margin_m) * side * lateral;
+    const double yaw = c.yaw;
+    (void)ClampToReach(p.reach, plan->contact[static_cast<std::size_t>(d.contact - 1)], &c);
+    c.yaw = yaw;
+    const Eigen::Vector2d a = c.p_WS.head<2>() - before;
+    for (int j = d.contact + 1; j < plan->count; ++j) plan->contact[static_cast<std::size_t>(j)].p_WS.head<2>() += a;
+    if (a.squaredNorm() > 0.0) ++plan->seq;
+    return a;
+  }
+  return none;
 }
 
 }  // namespace strider::footstep

@@ -22,19 +22,58 @@ struct CaptureParams {
   int max_steps = 2;            ///< footholds adjusted; later ones translate with the last
   /// The leg's reach for a recovery step (wider than the walking pattern's: DRACO3's kinematic reach).
   StepReach reach{-0.25, 0.40, 0.14, 0.45, 0.6};
+  // ---- Step-timing adaptation: when the reach leaves DCM error over, the first movable touchdown and everything
+  // after it may come earlier by whole MPC nodes (the contact switches stay on the MPC's node grid), so the error
+  // grows for less time and the next foot (often the outer one) steps sooner.
+  int max_advance_nodes = 3;     ///< at most this many nodes earlier (0: timing fixed) [-]
+  double node_s = 0.075;         ///< MPC node length (the controller sets it from the MPC's dt) [s]
+  double min_swing_s = 0.3;      ///< no swing shorter than this (liftoff to touchdown) [s]
+  double min_double_stance_s = 0.075;  ///< no double stance shorter than this [s]
+  /// A swing under way is advanced only while its new phase (t - liftoff) / (touchdown - liftoff) stays below this
+  /// (the swing tracker re-plans the x-y path only up to its freeze fraction, 0.8) [-].
+  double max_swing_phase = 0.7;
+  double min_gain_m = 0.01;      ///< an advance is taken when it lowers the DCM error left over by at least this [m]
+  // ---- Lateral DCM margin: the DCM the MPC plan predicts at a foot's touchdown (up to lateral_horizon_s ahead)
+  // should not lie far outside that foot. Walking undisturbed the true DCM is 1.0-1.1 cm inside the landing foot
+  // (walk scenario), but the plan's prediction half a second ahead is looser: with a trigger of 0 / 2 / 4 cm the
+  // undisturbed walk moved footholds 14 / 13 / 10 times (up to 7.7 cm), with 6 cm once. Measured on the push map
+  // (the only push campaign, so tuned on it): smallest cell 3.8 -> 5.0 N s, cells >= 8 N s 44 -> 50 of 64.
+  bool lateral_margin = true;
+  double lateral_trigger_m = 0.06;  ///< a foothold moves when the predicted DCM is further out than this [m]
+  double lateral_margin_m = 0.02;  ///< ... to this far outside the predicted DCM [m]
+  double lateral_horizon_s = 0.5;  ///< only touchdowns this close (the plan's prediction further out is weak) [s]
+};
+
+/// The DCM (x-y, W) an MPC plan predicts at the touchdown of contact `contact` of the contact plan.
+struct PredictedDcm {
+  int contact = -1;
+  double t_touchdown = 0.0;  ///< the contact's touchdown when predicted (a moved one is not matched)
+  Eigen::Vector2d xi = Eigen::Vector2d::Zero();
 };
 
 struct CaptureResult {
   int adjusted = 0;                                  ///< footholds moved (0: error inside the deadband)
   Eigen::Vector2d first_shift = Eigen::Vector2d::Zero();  ///< shift of the first adjusted foothold [m]
   Eigen::Vector2d residual = Eigen::Vector2d::Zero();     ///< DCM error left at the last adjusted touchdown [m]
+  double advance_s = 0.0;  ///< how much earlier the movable touchdowns come (step-timing adaptation) [s]
 };
 
 /// Moves the footholds of `plan` touching down after t + min_lead_s by the DCM error `dxi` (measured - reference,
 /// at t, x-y in W) as the pendulum grows it to each touchdown, each clamped into `reach` of the contact before it;
-/// the remainder carries to the next. Contacts with t_touchdown <= t are never moved. plan->seq is bumped when
-/// anything moved. @rt safe
+/// the remainder carries to the next. Step timing: of the advances 0, 1, ..., max_advance_nodes nodes of every
+/// contact event after the first movable touchdown's freeze (swings >= min_swing_s, double stances >=
+/// min_double_stance_s, a swing under way below max_swing_phase), the one leaving the least error is taken when it
+/// beats no advance by min_gain_m. Contacts with t_touchdown <= t are never moved. plan->seq is bumped when anything
+/// moved. @rt safe
 CaptureResult AdjustForCapture(const CaptureParams& p, double t, const Eigen::Vector2d& dxi,
                                core::ContactPlan* plan) noexcept;
+
+/// Lateral DCM margin: for the first of `pred` (in order) whose DCM lies further out than lateral_trigger_m across
+/// its foot's heading (left foot: to the left), moves that foothold out to lateral_margin_m beyond the DCM, clamped
+/// into `reach` of the contact before it, and every later contact by the same shift (the later predictions were made
+/// for the old foothold: they wait for the next plan). Returns the foothold shift (zero: nothing moved; plan->seq is
+/// bumped otherwise). @rt safe
+Eigen::Vector2d AdjustForLateralMargin(const CaptureParams& p, const PredictedDcm* pred, int n,
+                                       core::ContactPlan* plan) noexcept;
 
 }  // namespace strider::footstep

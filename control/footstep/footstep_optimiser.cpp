@@ -1011,10 +1011,13 @@ FootstepResult FootstepOptimiser<MC, MO>::Solve(const core::ContactPlan& nominal
   int nk = 0;
   for (int o = 0; o < nobs_ && nk < MO; ++o) {
     int sd = chosen[Idx(o)];
-    if (sd == 0) sd = remembered_side(obs_id_[Idx(o)]);
+    const int before = remembered_side(obs_id_[Idx(o)]);
+    if (sd != 0 && before != 0 && sd != before) ++side_switches_;
+    if (sd == 0) sd = before;
     if (sd != 0) keep[Idx(nk++)] = SideMemory{obs_id_[Idx(o)], static_cast<std::int8_t>(sd), true};
   }
   sides_ = keep;
+  res.side_switches = side_switches_;
 
   // 5. Output (out may alias nominal).
   const std::uint32_t seq = nominal.seq;

@@ -47,6 +47,9 @@ struct FootstepResult {
   bool warm_started = false;
   /// All free contacts clear every obstacle by >= d_th (whole-body distance per config) and the bounds hold.
   bool safe = false;
+  /// Side switches since Init: an obstacle still present passed on the other side than remembered (cumulative, so
+  /// a reader that skips replies loses none).
+  std::uint32_t side_switches = 0;
 };
 
 /// Optional time budget: Solve stops with kTimeout at the first LM iteration that starts after `deadline_s` as
@@ -223,6 +226,7 @@ class FootstepOptimiser {
   std::array<Vec2, MaxContacts> warm_pos_{};
   std::array<std::uint8_t, MaxContacts> warm_foot_{};
   std::array<SideMemory, MaxObstacles> sides_{};
+  std::uint32_t side_switches_ = 0;  ///< FootstepResult::side_switches
 };
 
 // The capacities compiled in footstep_optimiser.cpp (the definitions live there).

@@ -89,6 +89,7 @@ void Controller::Init(const core::RobotDescription& desc, const ControllerParams
   swing_.Init(SwingConfig{p_.swing_height_m, p_.swing_sink_m, p_.swing_freeze_fraction});
   if (!(p_.mpc_stale_s > p_.mpc.dt)) throw core::ConfigError("mpc.stale_s must exceed the node time mpc.dt");
   p_.capture.omega = std::sqrt(model::kGravity / p_.mpc.com_height);
+  p_.capture.node_s = p_.mpc.dt;  // step-timing advances in whole MPC nodes
 }
 
 void Controller::KinematicInput(const TickInput& in, estimation::EstimatorInput* e) noexcept {
@@ -488,11 +489,24 @@ void Controller::CommitFoothold(int foot, double t, const Vec3& p_WS) noexcept {
 }
 
 void Controller::AdjustForCapture(double t) noexcept {
+  // The lateral margin first (the plan's own prediction, the push included); the DCM error rule when it moved
+  // nothing (the two would take the same lateral error twice).
+  const Eigen::Vector2d lat = footstep::AdjustForLateralMargin(p_.capture, td_dcm_.data(), td_dcm_count_, &nominal_);
+  if (lat.squaredNorm() > 0.0) {
+    ++tel_.capture_lateral;
+    tel_.capture_lateral_max_m = std::max(tel_.capture_lateral_max_m, lat.norm());
+    planned_ = nominal_;
+    return;
+  }
   const Eigen::Vector2d xi = data_.com_position().head<2>() + data_.com_velocity().head<2>() / p_.capture.omega;
   const footstep::CaptureResult r = footstep::AdjustForCapture(p_.capture, t, xi - ref_xi_, &nominal_);
   if (r.adjusted == 0) return;
   ++tel_.capture_adjustments;
   tel_.capture_shift_max_m = std::max(tel_.capture_shift_max_m, r.first_shift.norm());
+  if (r.advance_s > 0.0) {
+    ++tel_.capture_advances;
+    tel_.capture_advance_max_s = std::max(tel_.capture_advance_max_s, r.advance_s);
+  }
   planned_ = nominal_;  // no obstacles: planned_ mirrors nominal_
 }
 
@@ -541,6 +555,18 @@ void Controller::FillReference(double t, const core::MpcPlan* plan, wbc::WbcRefe
   if (landed >= 0) ContinueGoalWalk(landed, t);  // the references above were taken from the plan before it
   have_ref_xi_ = have_plan;
   if (have_plan) ref_xi_ = sample.r.head<2>() + sample.rd.head<2>() / p_.capture.omega;
+  // The plan's DCM at the next two touchdowns that may still move (inside its horizon).
+  td_dcm_count_ = 0;
+  for (int j = 0; have_plan && j < planned_.count && td_dcm_count_ < 2; ++j) {
+    const core::Contact& c = planned_.contact[static_cast<std::size_t>(j)];
+    if (c.t_touchdown <= t + p_.capture.min_lead_s) continue;
+    if (c.t_touchdown > std::min(plan->t0 + core::kMpcIntervals * plan->dt, t + p_.capture.lateral_horizon_s)) break;
+    mpc::PlanSample at;
+    if (mpc::InterpolatePlan(*plan, c.t_touchdown, mpc::ForceInterpolation::kZeroOrderHold, &at) != core::Status::kOk)
+      break;
+    td_dcm_[static_cast<std::size_t>(td_dcm_count_++)] =
+        footstep::PredictedDcm{j, c.t_touchdown, at.r.head<2>() + at.rd.head<2>() / p_.capture.omega};
+  }
   if (have_plan) {
     ref->com_pos = sample.r;
     ref->com_vel = sample.rd;
@@ -623,6 +649,7 @@ core::Status Controller::Walk(const TickInput& in, core::JointCommandSet* cmd) n
       planner_result_ = reply.result;
       tel_.planner_status = reply.result.status;
       tel_.planner_safe = reply.result.safe;
+      tel_.planner_side_switches = std::max(tel_.planner_side_switches, reply.result.side_switches);
       tel_.planner_clearance_m = reply.result.min_clearance_m;
       tel_.planner_iterations = reply.result.iterations;
       tel_.planner_solve_us = reply.solve_us;

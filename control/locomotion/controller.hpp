@@ -54,6 +54,7 @@ struct Telemetry {
   core::Status planner_status = core::Status::kNotInitialised;
   bool planner_ran = false;
   bool planner_safe = true;
+  std::uint32_t planner_side_switches = 0;  ///< the planner's side switches so far (FootstepResult::side_switches)
   double planner_clearance_m = 0.0;
   int planner_iterations = 0;
   bool mpc_submitted = false;  ///< a snapshot was handed to the MPC this tick
@@ -73,6 +74,10 @@ struct Telemetry {
   int mpc_iterations = 0;     ///< its Ipopt iterations
   std::uint32_t capture_adjustments = 0;  ///< snapshots at which the capture-point adjustment moved footholds
   double capture_shift_max_m = 0.0;       ///< largest first-foothold shift so far [m]
+  std::uint32_t capture_advances = 0;     ///< of those, snapshots that also brought the touchdowns earlier
+  std::uint32_t capture_lateral = 0;      ///< snapshots at which the lateral DCM margin moved a foothold out
+  double capture_lateral_max_m = 0.0;     ///< its largest shift [m]
+  double capture_advance_max_s = 0.0;     ///< largest touchdown advance so far [s]
 };
 
 class Controller {
@@ -175,6 +180,9 @@ class Controller {
   bool planner_in_force_ = false;  ///< obstacles present: planned_ is the planner's, not a copy of nominal_
   bool have_ref_xi_ = false;
   Eigen::Vector2d ref_xi_ = Eigen::Vector2d::Zero();  ///< the MPC reference's DCM at the last tick [m]
+  /// The last tick's MPC plan evaluated at the next two movable touchdowns (lateral DCM margin).
+  std::array<footstep::PredictedDcm, 2> td_dcm_{};
+  int td_dcm_count_ = 0;
   bool goal_walk_ = false;
   core::Vec3 stance_goal_ = core::Vec3::Zero();  ///< the goal as a stance-midpoint pose (base goal + base offset)
   Eigen::Vector2d base_to_stance_B_ = Eigen::Vector2d::Zero();  ///< standing: stance midpoint - base, base frame

@@ -209,6 +209,12 @@ void ApplyParamsYaml(const std::string& yaml, const std::string& origin, Control
     p->capture.gain = c->Double("gain", 0.0, 2.0, "", p->capture.gain);
     p->capture.deadband_m = c->Double("deadband_m", 0.0, 0.5, "m", p->capture.deadband_m);
     p->capture.max_steps = c->Int("max_steps", 1, 8, p->capture.max_steps);
+    p->capture.max_advance_nodes = c->Int("max_advance_nodes", 0, 6, p->capture.max_advance_nodes);
+    p->capture.min_swing_s = c->Double("min_swing_s", 0.15, 1.0, "s", p->capture.min_swing_s);
+    p->capture.lateral_margin = c->Bool("lateral_margin", p->capture.lateral_margin);
+    p->capture.lateral_trigger_m = c->Double("lateral_trigger_m", -0.1, 0.3, "m", p->capture.lateral_trigger_m);
+    p->capture.lateral_margin_m = c->Double("lateral_margin_m", -0.1, 0.3, "m", p->capture.lateral_margin_m);
+    p->capture.lateral_horizon_s = c->Double("lateral_horizon_s", 0.1, 1.5, "s", p->capture.lateral_horizon_s);
     c->Finish();
   }
   if (auto g = top.OptionalMap("gait")) {

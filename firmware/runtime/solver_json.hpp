@@ -50,14 +50,16 @@ inline void MpcJson(JsonWriter& j, const locomotion::MpcClient& mpc, const locom
   j.EndObject();
 }
 
-/// "planner": solves, superseded requests and, lockstep only, its latency model and the solves that exceeded it.
+/// "planner": solves, superseded requests, side switches (an obstacle passed on the other side than decided before)
+/// and, lockstep only, its latency model and the solves that exceeded it.
 inline void PlannerJson(JsonWriter& j, const locomotion::PlannerClient& planner,
-                        const locomotion::PlannerLatencyModel& model) {
+                        const locomotion::PlannerLatencyModel& model, std::uint32_t side_switches) {
   const locomotion::PlannerCounts c = planner.counts();
   j.BeginObject("planner");
   j.String("runs_in", planner.solves_inline() ? "lockstep (modelled thread)" : "own thread");
   j.Integer("solves", static_cast<long long>(c.solves));
   j.Integer("superseded", static_cast<long long>(c.superseded));
+  j.Integer("side_switches", static_cast<long long>(side_switches));
   if (planner.solves_inline()) {
     j.BeginObject("latency_model")
         .String("form", "fixed_us + per_iteration_us * iterations + per_inner_us * inner_iterations")

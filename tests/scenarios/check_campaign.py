@@ -12,6 +12,7 @@ push:      every cell has a bisection result; the largest survived forward impul
 """
 import argparse
 import json
+import math
 import os
 import subprocess
 import sys
@@ -57,10 +58,38 @@ def main():
                   (r["index"], r["outcome"], r["success"], s["fell"], s["collisions"], s["goal_reached"]),
                   r["success"] == (r["outcome"] == "success") and (want or not r["success"]) and
                   (r["success"] or not want or r["outcome"] == "crashed"))
+            if "goal" in r:
+                # The goal is clear of every sphere at rest (goal_clearance_m, 0.8 m, from its surface), and a run
+                # ends by its (possibly lengthened) duration.
+                g = r["goal"]
+                gaps = [math.hypot(g[0] - o["stop_xyz"][0], g[1] - o["stop_xyz"][1]) - o["radius_m"]
+                        for o in r["obstacles"]]
+                check("run %d: goal %s is >= 0.8 m from every sphere (%s)" %
+                      (r["index"], [round(v, 3) for v in g], ", ".join("%.3f" % d for d in gaps)),
+                      all(d >= 0.8 - 1e-6 for d in gaps))
+                check("run %d: ended at %.2f s, within its duration %.2f s" % (r["index"], s["sim_time_s"],
+                                                                             r["duration_s"]),
+                      s["sim_time_s"] <= r["duration_s"] + 1e-6)
+                if r["success"] and s.get("steps_taken", 0) > 0:
+                    # Every sphere at rest (entry + path / speed), then 2 s standing: before the duration ends.
+                    rest = max([o["entry_time_s"] + math.dist(o["start_xyz"], o["stop_xyz"]) / o["speed_mps"]
+                                for o in r["obstacles"]] or [0.0])
+                    check("run %d: a success ends early (end_when_settled_s) at %.2f s < %.2f s (spheres at rest "
+                          "%.2f s)" % (r["index"], s["sim_time_s"], r["duration_s"], rest),
+                          s["sim_time_s"] < r["duration_s"] - 0.5 or rest + 2.0 > r["duration_s"] - 0.5)
+                    check("run %d: not before the spheres are at rest + 2 s" % r["index"],
+                          s["sim_time_s"] >= rest + 2.0 - 0.01)
+            check("run %d: side_switches %s is the summary's" % (r["index"], r.get("side_switches")),
+                  r.get("side_switches") == s["planner"]["side_switches"])
             if not r["success"]:
                 base = os.path.join(a.out, "failures", str(r["index"]))
                 check("run %d: reproducer %s.yaml and .cmd written" % (r["index"], base),
                       os.path.isfile(base + ".yaml") and os.path.isfile(base + ".cmd"))
+        sw = t.get("side_switches", {})
+        per_run = [r["side_switches"] for r in runs]
+        check("totals: side switches %s agree with the runs" % sw,
+              sw.get("total") == sum(per_run) and sw.get("max_per_run") == max(per_run) and
+              sw.get("runs_with_any") == sum(k > 0 for k in per_run))
         rate = t["success_rate"]
         if a.min_success_rate is not None:
             check("success rate %.2f >= %.2f" % (rate, a.min_success_rate), rate >= a.min_success_rate - 1e-12)

@@ -1,7 +1,9 @@
 // SPDX-License-Identifier: MIT
 // Capture-point step adjustment: no change inside the deadband, the first adjustable foothold takes the DCM error
 // grown to its touchdown, every moved foothold stays inside the recovery reach (no leg crossing), what one step
-// cannot take goes to the next, and the linear-inverted-pendulum prediction matches a numerical integration.
+// cannot take goes to the next, and the linear-inverted-pendulum prediction matches a numerical integration. Step
+// timing: an error the reach cannot take brings the touchdowns earlier by whole MPC nodes, within the swing and
+// double-stance bounds, leaving less error; an error the footholds absorb leaves the timing alone.
 #include "control/footstep/capture_step.hpp"
 
 #include <gtest/gtest.h>
@@ -86,6 +88,131 @@ TEST(CaptureStep, ASwingAboutToLandIsNotMoved) {
   ASSERT_GE(r.adjusted, 1);
   EXPECT_EQ(plan.contact[3].p_WS, before.contact[3].p_WS);
   EXPECT_GT(plan.contact[4].p_WS.x(), before.contact[4].p_WS.x());
+}
+
+// Every event time of `b` is that of `a`, or `shift` earlier when it lies after `after`.
+void ExpectShifted(const core::ContactPlan& a, const core::ContactPlan& b, double after, double shift) {
+  ASSERT_EQ(a.count, b.count);
+  for (int j = 0; j < a.count; ++j) {
+    const core::Contact& x = a.contact[static_cast<std::size_t>(j)];
+    const core::Contact& y = b.contact[static_cast<std::size_t>(j)];
+    for (auto [u, v] : {std::pair{x.t_touchdown, y.t_touchdown}, std::pair{x.t_liftoff, y.t_liftoff}}) {
+      if (!std::isfinite(u)) EXPECT_EQ(u, v) << j;
+      else EXPECT_NEAR(v, u > after ? u - shift : u, 1e-12) << j;
+    }
+  }
+}
+
+// At every millisecond one foot at least stands, and every swing and double stance after t meets the bounds.
+void ExpectWalkable(const core::ContactPlan& plan, const CaptureParams& p, double t) {
+  for (double s = t; s < plan.contact[static_cast<std::size_t>(plan.count - 1)].t_touchdown; s += 1e-3) {
+    bool standing = false;
+    for (int j = 0; j < plan.count; ++j) {
+      const core::Contact& c = plan.contact[static_cast<std::size_t>(j)];
+      standing = standing || (c.t_touchdown <= s && s < c.t_liftoff);
+    }
+    ASSERT_TRUE(standing) << "no foot down at " << s;
+  }
+  for (int j = 2; j < plan.count; ++j) {
+    const core::Contact& c = plan.contact[static_cast<std::size_t>(j)];
+    if (c.t_touchdown <= t) continue;
+    const core::Contact& prev_same = plan.contact[static_cast<std::size_t>(j - 2)];  // the gait alternates
+    EXPECT_GE(c.t_touchdown - prev_same.t_liftoff, p.min_swing_s - 1e-9) << j;
+    const core::Contact& other = plan.contact[static_cast<std::size_t>(j - 1)];
+    EXPECT_GE(other.t_liftoff - c.t_touchdown, p.min_double_stance_s - 1e-9) << j;
+  }
+}
+
+TEST(CaptureStep, APushTheReachCannotTakeBringsTheTouchdownsEarlierByWholeNodes) {
+  const core::ContactPlan walk = Walk();
+  CaptureParams fixed;
+  fixed.max_advance_nodes = 0;
+  CaptureParams timed;  // the defaults: up to 3 nodes earlier
+  // t = 2.0, the right foot swings toward 2.5: a push to the left it cannot follow (the legs do not cross).
+  const double t = 2.0;
+  const Eigen::Vector2d e(0.0, 0.12);
+  core::ContactPlan a = walk, b = walk;
+  const CaptureResult ra = AdjustForCapture(fixed, t, e, &a);
+  const CaptureResult rb = AdjustForCapture(timed, t, e, &b);
+  EXPECT_EQ(ra.advance_s, 0.0);
+  ExpectShifted(walk, a, t, 0.0);
+  ASSERT_GT(rb.advance_s, 0.0);
+  const double nodes = rb.advance_s / timed.node_s;
+  EXPECT_NEAR(nodes, std::round(nodes), 1e-9) << "the contact switches stay on the MPC's node grid";
+  EXPECT_LE(std::lround(nodes), timed.max_advance_nodes);
+  ExpectShifted(walk, b, t, rb.advance_s);
+  ExpectWalkable(b, timed, t);
+  EXPECT_LE(rb.residual.norm(), ra.residual.norm() - timed.min_gain_m) << "the earlier step leaves less error";
+  for (int j = 3; j < b.count; ++j)
+    EXPECT_LE(ReachViolation(timed.reach, b.contact[static_cast<std::size_t>(j - 1)],
+                             b.contact[static_cast<std::size_t>(j)]), 1e-9) << j;
+}
+
+TEST(CaptureStep, AnErrorTheFootholdsTakeLeavesTheTimingAlone) {
+  const core::ContactPlan walk = Walk();
+  core::ContactPlan plan = walk;
+  const CaptureResult r = AdjustForCapture(CaptureParams{}, 2.0, Eigen::Vector2d(0.06, 0.0), &plan);
+  ASSERT_GE(r.adjusted, 1);
+  EXPECT_EQ(r.advance_s, 0.0);
+  ExpectShifted(walk, plan, 2.0, 0.0);
+}
+
+TEST(CaptureStep, NoAdvanceBreaksTheSwingBound) {
+  const core::ContactPlan walk = Walk();
+  CaptureParams p;
+  // The nominal swing is the shortest allowed: no touchdown may come earlier.
+  const core::Contact& c3 = walk.contact[3];
+  p.min_swing_s = c3.t_touchdown - walk.contact[1].t_liftoff;
+  core::ContactPlan plan = walk;
+  const CaptureResult r = AdjustForCapture(p, 2.0, Eigen::Vector2d(0.0, 0.12), &plan);
+  ASSERT_GE(r.adjusted, 1);
+  EXPECT_EQ(r.advance_s, 0.0);
+  ExpectShifted(walk, plan, 2.0, 0.0);
+  // Late in the swing (past max_swing_phase) the swing under way is not shortened either; the next ones may be.
+  CaptureParams q;
+  plan = walk;
+  const double late = walk.contact[1].t_liftoff + 0.72 * (c3.t_touchdown - walk.contact[1].t_liftoff);
+  const CaptureResult rl = AdjustForCapture(q, late, Eigen::Vector2d(0.0, 0.12), &plan);
+  ASSERT_GE(rl.adjusted, 1);
+  EXPECT_NEAR(plan.contact[3].t_touchdown, c3.t_touchdown, 1e-12);
+  ExpectWalkable(plan, q, late);
+}
+
+TEST(CaptureStep, ADcmPredictedOutsideTheLandingFootMovesItOutWithinReach) {
+  const core::ContactPlan walk = Walk();
+  CaptureParams p;
+  p.lateral_trigger_m = 0.0;
+  // Contact 4 (left) touches down at 3.25; the plan predicts the DCM there 5 cm left of the foot (above the trigger).
+  const core::Contact& c4 = walk.contact[4];
+  ASSERT_EQ(c4.foot, core::kLeft);
+  PredictedDcm pred{4, c4.t_touchdown, c4.p_WS.head<2>() + Eigen::Vector2d(0.01, 0.05)};
+  core::ContactPlan plan = walk;
+  const Eigen::Vector2d a = AdjustForLateralMargin(p, &pred, 1, &plan);
+  EXPECT_NEAR(a.x(), 0.0, 1e-12) << "only across the foot's heading";
+  EXPECT_NEAR(a.y(), 0.05 + p.lateral_margin_m, 1e-12);
+  EXPECT_GT(plan.seq, walk.seq);
+  for (int j = 0; j < plan.count; ++j) {
+    const Eigen::Vector2d d = plan.contact[static_cast<std::size_t>(j)].p_WS.head<2>() -
+                              walk.contact[static_cast<std::size_t>(j)].p_WS.head<2>();
+    EXPECT_NEAR((d - (j >= 4 ? a : Eigen::Vector2d::Zero())).norm(), 0.0, 1e-12) << j;
+  }
+  // Inside the foot, or a prediction for a touchdown that has moved since: nothing.
+  for (const PredictedDcm& q : {PredictedDcm{4, c4.t_touchdown, c4.p_WS.head<2>() + Eigen::Vector2d(0.0, -0.01)},
+                                PredictedDcm{4, c4.t_touchdown - 0.075, pred.xi}}) {
+    core::ContactPlan same = walk;
+    EXPECT_EQ(AdjustForLateralMargin(p, &q, 1, &same), Eigen::Vector2d::Zero());
+    EXPECT_EQ(same.seq, walk.seq);
+  }
+  // Far outside: the foot stops at the reach of the contact before it (no leg crossing, no overreach).
+  PredictedDcm far{4, c4.t_touchdown, c4.p_WS.head<2>() + Eigen::Vector2d(0.0, 1.0)};
+  core::ContactPlan wide = walk;
+  (void)AdjustForLateralMargin(p, &far, 1, &wide);
+  EXPECT_LE(ReachViolation(p.reach, wide.contact[3], wide.contact[4]), 1e-9);
+  EXPECT_NEAR(wide.contact[4].p_WS.y() - wide.contact[3].p_WS.y(), p.reach.y_max_m, 1e-9);
+  // Off: nothing.
+  p.lateral_margin = false;
+  core::ContactPlan off = walk;
+  EXPECT_EQ(AdjustForLateralMargin(p, &pred, 1, &off), Eigen::Vector2d::Zero());
 }
 
 TEST(CaptureStep, BadInputChangesNothing) {
