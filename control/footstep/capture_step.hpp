@@ -37,8 +37,9 @@ struct CaptureParams {
   // should not lie far outside that foot. Walking undisturbed the true DCM is 1.0-1.1 cm inside the landing foot
   // (walk scenario), but the plan's prediction half a second ahead is looser: with a trigger of 0 / 2 / 4 cm the
   // undisturbed walk moved footholds 14 / 13 / 10 times (up to 7.7 cm), with 6 cm once. Measured on the push map
-  // (the only push campaign, so tuned on it): smallest cell 3.8 -> 5.0 N s, cells >= 8 N s 44 -> 50 of 64.
-  bool lateral_margin = true;
+  // (the only push campaign, so tuned on it): smallest cell 3.8 -> 5.0 N s, cells >= 8 N s 44 -> 50 of 64. Off by
+  // default: in strider-fw over the CAN bus simulation the 4-step walk fell with it (README, push map).
+  bool lateral_margin = false;
   double lateral_trigger_m = 0.06;  ///< a foothold moves when the predicted DCM is further out than this [m]
   double lateral_margin_m = 0.02;  ///< ... to this far outside the predicted DCM [m]
   double lateral_horizon_s = 0.5;  ///< only touchdowns this close (the plan's prediction further out is weak) [s]

@@ -181,6 +181,7 @@ TEST(CaptureStep, NoAdvanceBreaksTheSwingBound) {
 TEST(CaptureStep, ADcmPredictedOutsideTheLandingFootMovesItOutWithinReach) {
   const core::ContactPlan walk = Walk();
   CaptureParams p;
+  p.lateral_margin = true;  // off by default
   p.lateral_trigger_m = 0.0;
   // Contact 4 (left) touches down at 3.25; the plan predicts the DCM there 5 cm left of the foot (above the trigger).
   const core::Contact& c4 = walk.contact[4];

@@ -249,11 +249,12 @@ try {
     const rows = fs.readFileSync(path.join(data, 'campaign/runs/1/log.csv'), 'utf8').trim().split('\n').length - 1;
     Expect(frames === Math.ceil(rows / 10), `${frames} frames for ${rows} rows`);
     Expect(await cpage.locator('#back').isVisible(), 'no way back to the campaign');
-    // The fall run's faults (summary.json) are listed; a click on the last one shows its frame.
+    // The fall run's faults (summary.json, in latch-table order) are listed by time; a click on the last one
+    // shows the frame of the latest fault.
     const faults = JSON.parse(fs.readFileSync(path.join(data, 'campaign/runs/1/summary.json'))).faults;
     const items = cpage.locator('#events li.fault');
     Expect(faults.length > 0 && await items.count() === faults.length, `${await items.count()} fault events`);
-    const last = faults[faults.length - 1];
+    const last = faults.reduce((a, b) => (b.cycle > a.cycle ? b : a));
     await items.last().click();
     const t = await cpage.evaluate(() => window.strider.t);
     Expect(Math.abs(t - last.cycle / 1000) < 0.0101, `fault ${last.id} at cycle ${last.cycle}, shown t = ${t}`);
