@@ -127,9 +127,6 @@ class SimObserver final : public TickObserver {
     for (const ObstacleSpec& ob : scenario_.obstacles)
       obstacles_rest_s_ = std::max(obstacles_rest_s_, ob.move_start_s + ob.move_duration_s);
   }
-  /// The time the run was found settled (NaN: never). 
-  double settled_at() const { return settled_at_; }
-
   bool fell() const { return fell_; }
   double fell_at() const { return fell_at_; }
   bool goal_reached() const { return goal_reached_; }

@@ -555,9 +555,9 @@ void Controller::FillReference(double t, const core::MpcPlan* plan, wbc::WbcRefe
   if (landed >= 0) ContinueGoalWalk(landed, t);  // the references above were taken from the plan before it
   have_ref_xi_ = have_plan;
   if (have_plan) ref_xi_ = sample.r.head<2>() + sample.rd.head<2>() / p_.capture.omega;
-  // The plan's DCM at the next two touchdowns that may still move (inside its horizon).
+  // Lateral DCM margin (when on): the plan's DCM at the next two touchdowns that may still move (inside its horizon).
   td_dcm_count_ = 0;
-  for (int j = 0; have_plan && j < planned_.count && td_dcm_count_ < 2; ++j) {
+  for (int j = 0; p_.capture.lateral_margin && have_plan && j < planned_.count && td_dcm_count_ < 2; ++j) {
     const core::Contact& c = planned_.contact[static_cast<std::size_t>(j)];
     if (c.t_touchdown <= t + p_.capture.min_lead_s) continue;
     if (c.t_touchdown > std::min(plan->t0 + core::kMpcIntervals * plan->dt, t + p_.capture.lateral_horizon_s)) break;

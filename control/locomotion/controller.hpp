@@ -75,9 +75,9 @@ struct Telemetry {
   std::uint32_t capture_adjustments = 0;  ///< snapshots at which the capture-point adjustment moved footholds
   double capture_shift_max_m = 0.0;       ///< largest first-foothold shift so far [m]
   std::uint32_t capture_advances = 0;     ///< of those, snapshots that also brought the touchdowns earlier
+  double capture_advance_max_s = 0.0;     ///< largest touchdown advance so far [s]
   std::uint32_t capture_lateral = 0;      ///< snapshots at which the lateral DCM margin moved a foothold out
   double capture_lateral_max_m = 0.0;     ///< its largest shift [m]
-  double capture_advance_max_s = 0.0;     ///< largest touchdown advance so far [s]
 };
 
 class Controller {
