@@ -99,6 +99,12 @@ ControllerParams DefaultParams(const core::RobotDescription& desc) {
   // "Constants").
   p.planner.rd_x_max_m = 0.30;
   p.planner.rd_x_min_m = -0.20;
+  // ... and steps at least 0.16 m wide (the optimiser's 0.12 m only keeps the 0.10 m soles apart). Evasive plans
+  // at the inner bound put the feet 0.12-0.14 m apart, often staggered by a backward step, and over such a stance
+  // the MPC ran into its iteration cap (e.g. run 71 of the obstacle campaign's seed 1: a fall with no obstacle
+  // touched). 0.16 m turned all 6 failed runs of seed 1 into successes; the whole campaign went 94 -> 97 of 100
+  // (firmware/campaigns/obstacles.yaml, the tuning seed; the held-out figures: README, obstacle campaign).
+  p.planner.rd_y_min_m = 0.16;
 
   // MPC: mass and the locked inertia of the nominal stance, from the model (a temporary one: the parameters are
   // derived before the controller builds the program's model from the same description).
