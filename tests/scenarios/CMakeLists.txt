@@ -61,11 +61,13 @@ endif()
 
 # Short campaigns (issue 9), seeded and lockstep, so their outcome is deterministic. Bounds: the obstacle campaign's
 # success rate is checked against a floor below the full campaign's rate (README), the push map's forward cells
-# against the paper's 97.5 N x 0.1 s.
+# against the paper's 97.5 N x 0.1 s. The stance width at every touchdown of the runs that did not fall is checked
+# against the planner's 0.16 m bound less 1 cm of tracking (with the old 0.12 m bound every run but one had
+# touchdowns 0.125-0.147 m wide).
 set(CHECK_CAMPAIGN /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_campaign.py ${SIM})
 add_test(NAME campaign_obstacles_short_sim_test
   COMMAND ${CHECK_CAMPAIGN} ${PROJECT_SOURCE_DIR}/firmware/campaigns/obstacles_short.yaml ${OUT}/campaign_obstacles
-          obstacles --min-success-rate 0.6)
+          obstacles --min-success-rate 0.6 --min-stance-width 0.15)
 add_test(NAME campaign_push_short_sim_test
   COMMAND ${CHECK_CAMPAIGN} ${PROJECT_SOURCE_DIR}/firmware/campaigns/push_short.yaml ${OUT}/campaign_push
           push --min-forward-impulse 9.75)

@@ -2,20 +2,39 @@
 # SPDX-License-Identifier: MIT
 """Runs a short campaign with strider-sim and checks it against bounds.
 
-  check_campaign.py SIM CAMPAIGN_FILE OUT_DIR obstacles --min-success-rate R
+  check_campaign.py SIM CAMPAIGN_FILE OUT_DIR obstacles --min-success-rate R [--min-stance-width M]
   check_campaign.py SIM CAMPAIGN_FILE OUT_DIR push --min-forward-impulse NS
 
 obstacles: campaign.json has one entry per run with its parameters and summary, the totals agree with the runs,
            every failed run has a reproducer (failures/<i>.yaml + .cmd), and the success rate is at least R.
+           --min-stance-width: in every run that did not fall, every touchdown (log.csv: a stance flag rising into
+           double stance) leaves the left sole at least M to the left of the right one, in the heading frame.
 push:      every cell has a bisection result; the largest survived forward impulse of every phase is at least NS
            (the paper's pushes: 97.5 N for 0.1 s = 9.75 N s).
 """
 import argparse
+import csv
 import json
 import math
 import os
 import subprocess
 import sys
+
+
+def touchdown_widths(log_csv):
+    """(t, lateral distance of the left sole from the right one in the base heading frame) at every touchdown."""
+    out = []
+    prev = None
+    with open(log_csv) as f:
+        for row in csv.DictReader(f):
+            st = (row["stance_l"], row["stance_r"])
+            if prev is not None and st != prev and st == ("1", "1"):
+                yaw = float(row["yaw"])
+                dx = float(row["true_lfoot_x"]) - float(row["true_rfoot_x"])
+                dy = float(row["true_lfoot_y"]) - float(row["true_rfoot_y"])
+                out.append((float(row["t"]), -math.sin(yaw) * dx + math.cos(yaw) * dy))
+            prev = st
+    return out
 
 
 def main():
@@ -26,6 +45,7 @@ def main():
     ap.add_argument("kind", choices=["obstacles", "push"])
     ap.add_argument("--min-success-rate", type=float, default=None)
     ap.add_argument("--min-forward-impulse", type=float, default=None)
+    ap.add_argument("--min-stance-width", type=float, default=None)
     a = ap.parse_args()
     cmd = [a.sim, "--campaign", a.campaign, "--out", a.out]
     print(" ".join(cmd), flush=True)
@@ -81,6 +101,12 @@ def main():
                           s["sim_time_s"] >= rest + 2.0 - 0.01)
             check("run %d: side_switches %s is the summary's" % (r["index"], r.get("side_switches")),
                   r.get("side_switches") == s["planner"]["side_switches"])
+            if a.min_stance_width is not None and not r["fell"]:
+                widths = touchdown_widths(os.path.join(a.out, "runs", str(r["index"]), "log.csv"))
+                t_min, w_min = min(widths, key=lambda x: x[1]) if widths else (0.0, math.inf)
+                check("run %d: %d touchdowns, the narrowest %.3f m wide (t %.2f s) >= %.3f m" %
+                      (r["index"], len(widths), w_min, t_min, a.min_stance_width),
+                      len(widths) > 0 and w_min >= a.min_stance_width)
             if not r["success"]:
                 base = os.path.join(a.out, "failures", str(r["index"]))
                 check("run %d: reproducer %s.yaml and .cmd written" % (r["index"], base),
