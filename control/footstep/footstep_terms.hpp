@@ -44,7 +44,7 @@ struct FootstepConfig {
   // ---- eq. 4-5: relative distance of contact i+1 in the frame of contact i (x forward, y left) [m].
   double rd_x_min_m = -0.25;       ///< longest backward step
   double rd_x_max_m = 0.40;        ///< longest forward step
-  double rd_y_min_m = 0.12;        ///< inner bound on |y|: foot width 0.10 + 0.02 gap (no foot-foot collision)
+  double rd_y_min_m = 0.12;        ///< inner bound on |y|: foot width 0.10 + 0.02 gap (the walking controller: 0.16)
   double rd_y_max_m = 0.45;        ///< outer bound on |y|: reach (the walking controller uses 0.35, for balance)
   double rd_margin_m = 0.01;       ///< the barrier starts this far inside the bounds so the hard bounds hold
   double rd_sharpness_per_m = 10.0;  ///< S of eq. 4 (paper: S = 10)

@@ -103,7 +103,8 @@ ControllerParams DefaultParams(const core::RobotDescription& desc) {
   // at the inner bound put the feet 0.12-0.14 m apart, often staggered by a backward step, and over such a stance
   // the MPC ran into its iteration cap (e.g. run 71 of the obstacle campaign's seed 1: a fall with no obstacle
   // touched). 0.16 m turned all 6 failed runs of seed 1 into successes; the whole campaign went 94 -> 97 of 100
-  // (firmware/campaigns/obstacles.yaml, the tuning seed; the held-out figures: README, obstacle campaign).
+  // (firmware/campaigns/obstacles.yaml, the tuning seed), the held-out ones seed 2 97 -> 95 and wide 90 -> 90, with
+  // falls 11 -> 8 and failed MPC solves 110 -> 49 over the three (README, obstacle campaign).
   p.planner.rd_y_min_m = 0.16;
 
   // MPC: mass and the locked inertia of the nominal stance, from the model (a temporary one: the parameters are
