@@ -1050,47 +1050,72 @@ void RunCampaignPlots(const std::string& out, bool quiet) {
 }
 
 
-CampaignSpec LoadCampaign(const std::string& path) {
+namespace {
+
+constexpr int kMaxExtendsDepth = 4;
+
+CampaignSpec LoadCampaignFile(const std::string& path, int depth) {
   auto top = YamlMap::LoadFile(path);
   CampaignSpec s;
+  // `extends: other.yaml` (next to this file): that campaign's parameters, with this file's keys on top (another
+  // seed or run count without repeating the parameter block). The base and the kind are the extended file's.
+  const bool extends = top.Has("extends");
+  if (extends) {
+    if (depth >= kMaxExtendsDepth)
+      top.Fail("extends", "nests more than " + std::to_string(kMaxExtendsDepth) + " campaign files (a cycle?)");
+    const std::string parent = top.String("extends");
+    s = LoadCampaignFile((fs::path(path).parent_path() / parent).string(), depth + 1);
+    if (top.Has("base")) top.Fail("base", "is not allowed with extends (the base is the extended campaign's)");
+    if (top.Has("kind") && top.Choice("kind", {"obstacles", "push_map"}) != s.kind)
+      top.Fail("kind", "must be the extended campaign's (" + s.kind + ")");
+  }
   s.name = top.String("name");
-  s.kind = top.Choice("kind", {"obstacles", "push_map"});
-  s.seed = static_cast<std::uint64_t>(top.Int("seed", 0, 2147483647, 1));
-  s.jobs = top.Int("jobs", 0, 256, 0);
-  const std::string base = top.String("base");
-  s.base = LoadScenario(base.find('/') == std::string::npos && base.find(".yaml") == std::string::npos
-                            ? base
-                            : (fs::path(path).parent_path() / base).string());
-  if (!s.base.walk.enabled) throw core::ConfigError(top.Where("base") + ": the base scenario must walk");
+  if (!extends) s.kind = top.Choice("kind", {"obstacles", "push_map"});
+  s.seed = static_cast<std::uint64_t>(
+      top.Int("seed", 0, 2147483647, extends ? std::optional<int>(static_cast<int>(s.seed)) : std::optional<int>(1)));
+  s.jobs = top.Int("jobs", 0, 256, extends ? s.jobs : 0);
+  if (!extends) {
+    const std::string base = top.String("base");
+    s.base = LoadScenario(base.find('/') == std::string::npos && base.find(".yaml") == std::string::npos
+                              ? base
+                              : (fs::path(path).parent_path() / base).string());
+    if (!s.base.walk.enabled) throw core::ConfigError(top.Where("base") + ": the base scenario must walk");
+  }
   s.base.duration_s = top.Double("duration_s", 1.0, 600.0, "s", s.base.duration_s);
   s.base.pushes.clear();
   s.base.obstacles.clear();
   if (s.kind == "obstacles") {
-    auto o = top.Map("obstacles");
-    auto& c = s.obstacles;
-    c.runs = o.Int("runs", 1, 100000);
-    c.count = ReadRange(o, "count", 1, core::kMaxObstacles, "", c.count);
-    c.radius_m = ReadRange(o, "radius_m", 0.05, 1.0, "m", c.radius_m);
-    c.entry_time_s = ReadRange(o, "entry_time_s", 0.0, 600.0, "s", c.entry_time_s);
-    c.speed_mps = ReadRange(o, "speed_mps", 0.01, 5.0, "m/s", c.speed_mps);
-    c.stop_x_m = ReadRange(o, "stop_x_m", -100.0, 100.0, "m", c.stop_x_m);
-    c.stop_offset_m = ReadRange(o, "stop_offset_m", -2.0, 2.0, "m", c.stop_offset_m);
-    c.start_distance_m = ReadRange(o, "start_distance_m", 0.5, 20.0, "m", c.start_distance_m);
-    c.goal_clearance_m = o.Double("goal_clearance_m", 0.0, 5.0, "m", c.goal_clearance_m);
-    o.Finish();
+    std::optional<YamlMap> om = extends ? top.OptionalMap("obstacles") : std::optional<YamlMap>(top.Map("obstacles"));
+    if (om) {
+      YamlMap& o = *om;
+      auto& c = s.obstacles;
+      c.runs = o.Int("runs", 1, 100000, extends ? std::optional<int>(c.runs) : std::nullopt);
+      c.count = ReadRange(o, "count", 1, core::kMaxObstacles, "", c.count);
+      c.radius_m = ReadRange(o, "radius_m", 0.05, 1.0, "m", c.radius_m);
+      c.entry_time_s = ReadRange(o, "entry_time_s", 0.0, 600.0, "s", c.entry_time_s);
+      c.speed_mps = ReadRange(o, "speed_mps", 0.01, 5.0, "m/s", c.speed_mps);
+      c.stop_x_m = ReadRange(o, "stop_x_m", -100.0, 100.0, "m", c.stop_x_m);
+      c.stop_offset_m = ReadRange(o, "stop_offset_m", -2.0, 2.0, "m", c.stop_offset_m);
+      c.start_distance_m = ReadRange(o, "start_distance_m", 0.5, 20.0, "m", c.start_distance_m);
+      c.goal_clearance_m = o.Double("goal_clearance_m", 0.0, 5.0, "m", c.goal_clearance_m);
+      o.Finish();
+    }
     top.OptionalMap("push");
   } else {
-    auto p = top.Map("push");
+    std::optional<YamlMap> pm = extends ? top.OptionalMap("push") : std::optional<YamlMap>(top.Map("push"));
     auto& c = s.push;
-    c.phases = p.Int("phases", 1, 64, c.phases);
-    c.directions = p.Int("directions", 1, 64, c.directions);
-    c.duration_s = p.Double("duration_s", 0.01, 2.0, "s", c.duration_s);
-    c.impulse_ns = ReadRange(p, "impulse_ns", 0.0, 500.0, "N s", c.impulse_ns);
-    c.tolerance_ns = p.Double("tolerance_ns", 0.01, 100.0, "N s", c.tolerance_ns);
-    c.first_push_step = p.Int("first_push_step", 1, 100, c.first_push_step);
-    c.settle_s = p.Double("settle_s", 0.5, 60.0, "s", c.settle_s);
-    c.max_cells = p.Int("max_cells", 0, 4096, 0);
-    p.Finish();
+    if (pm) {
+      YamlMap& p = *pm;
+      c.phases = p.Int("phases", 1, 64, c.phases);
+      c.directions = p.Int("directions", 1, 64, c.directions);
+      c.duration_s = p.Double("duration_s", 0.01, 2.0, "s", c.duration_s);
+      c.impulse_ns = ReadRange(p, "impulse_ns", 0.0, 500.0, "N s", c.impulse_ns);
+      c.tolerance_ns = p.Double("tolerance_ns", 0.01, 100.0, "N s", c.tolerance_ns);
+      c.first_push_step = p.Int("first_push_step", 1, 100, c.first_push_step);
+      c.settle_s = p.Double("settle_s", 0.5, 60.0, "s", c.settle_s);
+      c.max_cells = p.Int("max_cells", 0, 4096, extends ? c.max_cells : 0);
+      p.Finish();
+    }
     top.OptionalMap("obstacles");
     if (c.first_push_step + 2 > s.base.walk.steps)
       throw core::ConfigError(top.Where("push") + ".first_push_step must leave at least two steps of the base walk");
@@ -1098,6 +1123,10 @@ CampaignSpec LoadCampaign(const std::string& path) {
   top.Finish();
   return s;
 }
+
+}  // namespace
+
+CampaignSpec LoadCampaign(const std::string& path) { return LoadCampaignFile(path, 0); }
 
 namespace {
 
