@@ -9,13 +9,29 @@ namespace {
 constexpr double kGravity = 9.81;
 
 bool Finite(const core::Vec3& v) { return v.allFinite(); }
+
+// Interpolates a noise std between its stance and swing values by the trust t in [0, 1] (in log space, so the
+// intermediate values scale the variance geometrically).
+double TrustedNoise(double stance, double swing, double t) {
+  if (t >= 1.0) return stance;  // exactly the stance value
+  return std::exp(t * std::log(stance) + (1.0 - t) * std::log(swing));
+}
 }  // namespace
+
+double StanceTrust(const EstimatorConfig& c, double load_n) noexcept {
+  if (!c.load_trust) return 1.0;
+  if (!(load_n > c.trust_load_lo_n)) return 0.0;
+  if (load_n >= c.trust_load_hi_n) return 1.0;
+  return (load_n - c.trust_load_lo_n) / (c.trust_load_hi_n - c.trust_load_lo_n);
+}
 
 core::Status StateEstimator::Init(const EstimatorConfig& config) {
   const bool ok = config.dt > 0.0 && config.dt <= 0.05 && config.accel_noise > 0.0 &&
                   config.foot_noise_stance > 0.0 && config.foot_noise_swing > 0.0 && config.kin_noise > 0.0 &&
                   config.vel_noise_stance > 0.0 && config.vel_noise_swing > 0.0 && config.height_noise > 0.0 &&
-                  std::abs(config.R_IB.norm() - 1.0) < 1e-6 && Finite(config.p_BI);
+                  config.trust_load_lo_n >= 0.0 && config.trust_load_hi_n > config.trust_load_lo_n &&
+                  std::isfinite(config.trust_load_hi_n) && std::abs(config.R_IB.norm() - 1.0) < 1e-6 &&
+                  Finite(config.p_BI);
   if (!ok) return core::Status::kInvalidInput;
   cfg_ = config;
   configured_ = true;
@@ -54,8 +70,10 @@ core::Status StateEstimator::Reset(const EstimatorInput& in, const core::Vec3& p
 core::Status StateEstimator::Update(const EstimatorInput& in, EstimatorOutput* out) noexcept {
   if (!initialised_) return core::Status::kNotInitialised;
   bool finite = in.quat_WI.coeffs().allFinite() && in.quat_WI.norm() > 0.5 && Finite(in.w_I) && Finite(in.a_I);
-  for (int f = 0; f < core::kNumFeet; ++f)
-    finite = finite && Finite(in.p_BF[static_cast<std::size_t>(f)]) && Finite(in.v_BF[static_cast<std::size_t>(f)]);
+  for (int f = 0; f < core::kNumFeet; ++f) {
+    const auto fs = static_cast<std::size_t>(f);
+    finite = finite && Finite(in.p_BF[fs]) && Finite(in.v_BF[fs]) && in.trust[fs] >= 0.0 && in.trust[fs] <= 1.0;
+  }
   if (!finite) return core::Status::kInvalidInput;
 
   core::Quat q_WB;
@@ -78,8 +96,12 @@ core::Status StateEstimator::Update(const EstimatorInput& in, EstimatorOutput* o
   Q.block<3, 3>(3, 0) = Q.block<3, 3>(0, 3);
   Q.block<3, 3>(3, 3) = core::Mat3::Identity() * (qa * dt * dt);
   for (int f = 0; f < core::kNumFeet; ++f) {
-    const double s = in.stance[static_cast<std::size_t>(f)] ? cfg_.foot_noise_stance : cfg_.foot_noise_swing;
-    Q.block<3, 3>(6 + 3 * f, 6 + 3 * f) = core::Mat3::Identity() * (s * s);
+    const auto fs = static_cast<std::size_t>(f);
+    // Trust acts on the horizontal axes only: a lightly loaded foot slides, it does not sink, and its vertical
+    // velocity is still the best measurement of the base's in the impact of the other foot's touchdown.
+    const double s = in.stance[fs] ? cfg_.foot_noise_stance : cfg_.foot_noise_swing;
+    const double sh = in.stance[fs] ? TrustedNoise(cfg_.foot_noise_stance, cfg_.foot_noise_swing, in.trust[fs]) : s;
+    Q.block<3, 3>(6 + 3 * f, 6 + 3 * f) = Eigen::Vector3d(sh * sh, sh * sh, s * s).asDiagonal();
   }
   P_ = A * P_ * A.transpose() + Q;
 
@@ -99,7 +121,8 @@ core::Status StateEstimator::Update(const EstimatorInput& in, EstimatorOutput* o
     H.block<3, 3>(row + 3, 3) = -core::Mat3::Identity();
     z.segment<3>(row + 3) = R_WB * (in.v_BF[fs] + w_B.cross(in.p_BF[fs]));
     const double vn = stance ? cfg_.vel_noise_stance : cfg_.vel_noise_swing;
-    r.segment<3>(row + 3).setConstant(vn * vn);
+    const double vh = stance ? TrustedNoise(cfg_.vel_noise_stance, cfg_.vel_noise_swing, in.trust[fs]) : vn;
+    r.segment<3>(row + 3) = Eigen::Vector3d(vh * vh, vh * vh, vn * vn);
     H(row + 6, 6 + 3 * f + 2) = 1.0;
     z(row + 6) = cfg_.ground_height;
     const double hn = stance && cfg_.use_foot_height ? cfg_.height_noise : 1e3;

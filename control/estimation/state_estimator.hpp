@@ -23,6 +23,15 @@ struct EstimatorConfig {
   double height_noise = 0.002;        ///< stance foot on the ground plane z = 0, std [m]
   bool use_foot_height = true;        ///< flat ground: stance feet at z = ground_height
   double ground_height = 0.0;         ///< [m]
+  /// Stance trust from the foot's load (StanceTrust), off by default: a stance foot carrying less than
+  /// `trust_load_lo_n` is treated as free (swing noise), one carrying `trust_load_hi_n` or more as fixed, linearly
+  /// between. A lightly loaded stance foot slides: in simulation the trailing foot, unloaded at the other foot's
+  /// touchdown, slid 6-12 mm toward the stance during each double stance, and leg odometry that trusted it drifted
+  /// 4-5 cm over a 3 m walk. On, the drift is gone (max error 2 cm -> 4 mm, median over a campaign), but the
+  /// obstacle campaigns succeeded less often (README, "Obstacle campaign"), so the walking controller keeps it off.
+  bool load_trust = false;
+  double trust_load_lo_n = 40.0;      ///< [N], >= 0
+  double trust_load_hi_n = 190.0;     ///< [N], > trust_load_lo_n (half of DRACO3's weight)
   core::Quat R_IB = core::Quat::Identity();  ///< IMU-to-base rotation (base frame B expressed in IMU frame I)
   core::Vec3 p_BI = core::Vec3::Zero();      ///< IMU position in the base frame [m]
 };
@@ -35,7 +44,13 @@ struct EstimatorInput {
   std::array<core::Vec3, core::kNumFeet> p_BF{};   ///< sole centre in the base frame (leg kinematics) [m]
   std::array<core::Vec3, core::kNumFeet> v_BF{};   ///< sole velocity relative to the base, in B, from joint rates only
   std::array<bool, core::kNumFeet> stance{};       ///< foot in contact
+  /// Confidence in [0, 1] that a stance foot is not moving (1: fixed, 0: treated as in swing); see StanceTrust.
+  std::array<double, core::kNumFeet> trust{1.0, 1.0};
 };
+
+/// Trust of a stance foot from its (commanded or measured) normal force [N], per EstimatorConfig (1 when
+/// `load_trust` is off). @rt safe
+double StanceTrust(const EstimatorConfig& config, double load_n) noexcept;
 
 struct EstimatorOutput {
   core::Quat quat_WB = core::Quat::Identity();

@@ -108,6 +108,10 @@ void Controller::KinematicInput(const TickInput& in, estimation::EstimatorInput*
   for (int f = 0; f < 2; ++f) {
     const auto i = static_cast<std::size_t>(f);
     e->stance[i] = walking_ ? mpc::EvalFootReference(planned_, f, in.t).stance : true;
+    // With estimator.load_trust, a stance foot is trusted by the normal force the WBC last commanded to it (a
+    // lightly loaded foot slides); before the WBC has run (standing) both feet are.
+    e->trust[i] = walking_ && wbc_force_valid_ ? estimation::StanceTrust(p_.estimator, wbc_out_.foot_force[i].z())
+                                               : 1.0;
   }
 }
 
@@ -116,6 +120,7 @@ core::Status Controller::Start(const TickInput& in) {
     q_meas_(a) = in.joints->joint[static_cast<std::size_t>(a)].q;
     qd_meas_(a) = 0.0;
   }
+  wbc_force_valid_ = false;
   estimation::EstimatorInput e;
   KinematicInput(in, &e);
   // World frame: origin below the sole midpoint, soles on z = 0.
@@ -715,6 +720,7 @@ core::Status Controller::Walk(const TickInput& in, core::JointCommandSet* cmd) n
   tel_.foot_ref = ref.foot_pos;
   tel_.foot_force = wbc_out_.foot_force;
   tel_.plan_seq = planned_.seq;
+  wbc_force_valid_ = st == core::Status::kOk;
   if (st == core::Status::kOk) {
     *cmd = wbc_out_.cmd;
     last_cmd_ = *cmd;

@@ -204,6 +204,7 @@ class Controller {
   core::JointCommandSet last_cmd_{};
   bool have_last_cmd_ = false;
   wbc::WbcOutput wbc_out_;
+  bool wbc_force_valid_ = false;  ///< wbc_out_.foot_force is last tick's commanded contact force
   Telemetry tel_;
 };
 

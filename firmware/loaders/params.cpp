@@ -139,6 +139,19 @@ void ApplyParamsYaml(const std::string& yaml, const std::string& origin, Control
     ReadGroups(*d, "kd", 0.01, 200.0, "N m s/rad", &p->damping_kd);
     d->Finish();
   }
+  if (auto e = top.OptionalMap("estimator")) {  // stance-foot trust from its commanded normal force
+    auto& c = p->estimator;
+    c.load_trust = e->Bool("load_trust", c.load_trust);
+    c.trust_load_lo_n = e->Double("trust_load_lo_n", 0.0, 1000.0, "N", c.trust_load_lo_n);
+    c.trust_load_hi_n = e->Double("trust_load_hi_n", 1.0, 2000.0, "N", c.trust_load_hi_n);
+    if (!(c.trust_load_hi_n > c.trust_load_lo_n)) {
+      char what[96];
+      std::snprintf(what, sizeof what, "= %g must be above trust_load_lo_n (%g N)", c.trust_load_hi_n,
+                    c.trust_load_lo_n);
+      e->Fail("trust_load_hi_n", what);
+    }
+    e->Finish();
+  }
   if (auto w = top.OptionalMap("wbc")) {
     auto& c = p->wbc;
     c.mu = w->Double("mu", 0.05, 2.0, "", c.mu);

@@ -46,8 +46,13 @@ class StateEstimatorTest : public ::testing::Test {
     const double phase = std::clamp((t - 2.0) / 0.6, 0.0, 1.0);
     const double x = f == 0 ? 0.1 * (1.0 - std::cos(M_PI * phase)) / 2.0 : 0.0;
     const double z = f == 0 && t >= 2.0 && t < 2.6 ? 0.05 * std::sin(M_PI * (t - 2.0) / 0.6) : 0.0;
-    return Vec3(x, f == 0 ? 0.1 : -0.1, z);
+    // Optionally the right foot slides 12 mm toward the left one during [1.0, 1.1) s while in stance (the trailing
+    // foot of a double stance, lightly loaded), with trust slide_trust_ over the slide.
+    const double slide = f == 1 && slide_ ? 0.012 * std::clamp((t - 1.0) / 0.1, 0.0, 1.0) : 0.0;
+    return Vec3(x, (f == 0 ? 0.1 : -0.1) + slide, z);
   }
+  bool slide_ = false;
+  double slide_trust_ = 1.0;
   bool Stance(int f, double t) const { return !(f == 0 && t >= 2.0 && t < 2.6); }
 
   EstimatorInput Measure(double t, double dt, std::mt19937* rng, double noise) const {
@@ -65,6 +70,7 @@ class StateEstimatorTest : public ::testing::Test {
       // v_W,foot = v_B + w x (p_F - p_B) + R v_BF  =>  v_BF = R^T (v_foot - v_B) - w_B x p_BF
       in.v_BF[fs] = s.q.conjugate() * (vf - s.v) - s.w_B.cross(in.p_BF[fs]);
       in.stance[fs] = Stance(f, t);
+      if (f == 1 && t >= 0.95 && t < 1.15) in.trust[fs] = slide_trust_;
       if (noise > 0.0) {
         in.p_BF[fs] += noise * Vec3(n(*rng), n(*rng), n(*rng));
         in.v_BF[fs] += 10.0 * noise * Vec3(n(*rng), n(*rng), n(*rng));
@@ -115,6 +121,35 @@ TEST_F(StateEstimatorTest, RecoversTheHeightFromAWrongStartUsingTheGroundPlane) 
   EXPECT_LT(v, 0.3);
 }
 
+TEST_F(StateEstimatorTest, AnUntrustedSlidingStanceFootDoesNotDragTheBase) {
+  // Trusted, the sliding foot's kinematics pull the base estimate by several mm; untrusted (trust 0 around the
+  // slide), the base follows the other foot and the IMU.
+  slide_ = true;
+  slide_trust_ = 1.0;
+  const double trusted = Run(0.0, Vec3::Zero()).first;
+  slide_trust_ = 0.0;
+  const double untrusted = Run(0.0, Vec3::Zero()).first;
+  EXPECT_GT(trusted, 4e-3);
+  EXPECT_LT(untrusted, 2e-3);
+}
+
+TEST(StanceTrust, RampsWithTheLoadBetweenTheConfiguredForces) {
+  EstimatorConfig c;
+  EXPECT_EQ(StanceTrust(c, 0.0), 1.0);  // off by default
+  c.load_trust = true;
+  c.trust_load_lo_n = 40.0;
+  c.trust_load_hi_n = 190.0;
+  EXPECT_EQ(StanceTrust(c, 0.0), 0.0);
+  EXPECT_EQ(StanceTrust(c, 40.0), 0.0);
+  EXPECT_NEAR(StanceTrust(c, 115.0), 0.5, 1e-12);
+  EXPECT_EQ(StanceTrust(c, 190.0), 1.0);
+  EXPECT_EQ(StanceTrust(c, 600.0), 1.0);
+  EXPECT_EQ(StanceTrust(c, std::nan("")), 0.0);
+  StateEstimator est;
+  c.trust_load_hi_n = 40.0;  // the ramp needs hi > lo
+  EXPECT_EQ(est.Init(c), core::Status::kInvalidInput);
+}
+
 TEST_F(StateEstimatorTest, RejectsNonFiniteInputAndKeepsItsState) {
   StateEstimator est;
   EstimatorConfig cfg;
@@ -125,6 +160,12 @@ TEST_F(StateEstimatorTest, RejectsNonFiniteInputAndKeepsItsState) {
   ASSERT_EQ(est.Reset(in, At(0).p, At(0).v), core::Status::kOk);
   const Vec3 before = est.output().p_WB;
   in.a_I.x() = std::nan("");
+  EXPECT_EQ(est.Update(in, nullptr), core::Status::kInvalidInput);
+  EXPECT_EQ(est.output().p_WB, before);
+  in.a_I.x() = 0.0;
+  in.trust[0] = 1.5;  // outside [0, 1]
+  EXPECT_EQ(est.Update(in, nullptr), core::Status::kInvalidInput);
+  in.trust[0] = std::nan("");
   EXPECT_EQ(est.Update(in, nullptr), core::Status::kInvalidInput);
   EXPECT_EQ(est.output().p_WB, before);
   cfg.dt = 0.0;

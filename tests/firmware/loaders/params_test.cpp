@@ -27,7 +27,8 @@ TEST(ParamsTest, OverridesApplyAndTheRestKeepsItsDefault) {
   const ControllerParams def = DefaultParams(test::Draco3());
   ControllerParams p = def;
   ApplyParamsYaml("control: {rate_hz: 800}\nmpc: {max_iter_warm: 50, mu: 0.6}\n"
-                  "planner: {rd_y_max_m: 0.35, whole_body: false}\nwbc: {com_kp: [10, 20, 30]}\n",
+                  "planner: {rd_y_max_m: 0.35, whole_body: false}\nwbc: {com_kp: [10, 20, 30]}\n"
+                  "estimator: {load_trust: true, trust_load_hi_n: 250}\n",
                   "p.yaml", &p);
   EXPECT_DOUBLE_EQ(p.rate_hz, 800.0);
   EXPECT_EQ(p.mpc.solver.max_iter_warm, 50);
@@ -35,6 +36,10 @@ TEST(ParamsTest, OverridesApplyAndTheRestKeepsItsDefault) {
   EXPECT_DOUBLE_EQ(p.planner.rd_y_max_m, 0.35);
   EXPECT_FALSE(p.planner.whole_body);
   EXPECT_DOUBLE_EQ(p.wbc.com.kp.y(), 20.0);
+  EXPECT_TRUE(p.estimator.load_trust);
+  EXPECT_FALSE(def.estimator.load_trust);
+  EXPECT_DOUBLE_EQ(p.estimator.trust_load_hi_n, 250.0);
+  EXPECT_DOUBLE_EQ(p.estimator.trust_load_lo_n, def.estimator.trust_load_lo_n);
   // Untouched fields of the same sections.
   EXPECT_DOUBLE_EQ(p.planner.rd_y_min_m, def.planner.rd_y_min_m);
   EXPECT_DOUBLE_EQ(p.planner.d_th_m, def.planner.d_th_m);
@@ -51,6 +56,9 @@ TEST(ParamsTest, BadInputNamesTheFieldAndTheAllowedRange) {
   const auto cross = ErrorOf("planner: {rd_y_min_m: 0.2, rd_y_max_m: 0.2}\n");
   EXPECT_NE(cross.find("planner.rd_y_max_m"), std::string::npos) << cross;
   EXPECT_NE(cross.find("at least rd_y_min_m + 0.05 m"), std::string::npos) << cross;
+  const auto trust = ErrorOf("estimator: {trust_load_lo_n: 100, trust_load_hi_n: 50}\n");
+  EXPECT_NE(trust.find("estimator.trust_load_hi_n = 50 must be above trust_load_lo_n (100 N)"), std::string::npos)
+      << trust;
   const auto type = ErrorOf("mpc: {max_iter_warm: many}\n");
   EXPECT_NE(type.find("mpc.max_iter_warm must be an integer in [1, 100]"), std::string::npos) << type;
   const auto section = ErrorOf("mcp: {mu: 0.5}\n");
