@@ -36,6 +36,13 @@ add_test(NAME scenario_goal_redirect_sim_test
   COMMAND ${CHECK} ${SIM} ${OUT}/goal_redirect ${CMAKE_CURRENT_SOURCE_DIR}/goal_redirect.yaml --expect
           ${COMMON_EXPECT} operator.applied=2 operator.refused=0 operator.goals_reached=1
           operator.walk_goal_reached=true --max operator.walk_goal_distance_m=0.05)
+# The estimator's optional stance-foot trust (estimator.load_trust): the trailing foot slides 6-12 mm in each double
+# stance; trusting it, leg odometry drifts 3.4 cm over this walk (README), with the trust the estimate stays within
+# 1 cm (measured 0.46 cm).
+add_test(NAME scenario_goal_turn_load_trust_sim_test
+  COMMAND ${CHECK} ${SIM} ${OUT}/goal_turn_trust ${CMAKE_CURRENT_SOURCE_DIR}/goal_turn.yaml
+          --args "--config ${CMAKE_CURRENT_SOURCE_DIR}/load_trust.yaml" --expect ${COMMON_EXPECT} goal_reached=true
+          --max max_estimation_error_m=0.01 goal_error_m=0.05)
 add_test(NAME scenario_walk_800hz_sim_test
   COMMAND ${CHECK} ${SIM} ${OUT}/walk800 walk --args "--config ${CMAKE_CURRENT_SOURCE_DIR}/rate_800hz.yaml"
           --expect ${COMMON_EXPECT} goal_reached=true)
@@ -44,7 +51,7 @@ add_test(NAME scenario_determinism_sim_test
           --imu-noise)
 set_tests_properties(scenario_stand_sim_test scenario_walk_sim_test scenario_push_sim_test scenario_obstacle_sim_test
                      scenario_goal_turn_sim_test scenario_goal_obstacle_sim_test scenario_goal_redirect_sim_test
-                     scenario_goal_unreachable_sim_test
+                     scenario_goal_unreachable_sim_test scenario_goal_turn_load_trust_sim_test
                      scenario_walk_800hz_sim_test scenario_determinism_sim_test
                      PROPERTIES LABELS sim RUN_SERIAL TRUE TIMEOUT 900)
 
