@@ -1071,9 +1071,9 @@ CampaignSpec LoadCampaignFile(const std::string& path, int depth) {
   }
   s.name = top.String("name");
   if (!extends) s.kind = top.Choice("kind", {"obstacles", "push_map"});
-  s.seed = static_cast<std::uint64_t>(
-      top.Int("seed", 0, 2147483647, extends ? std::optional<int>(static_cast<int>(s.seed)) : std::optional<int>(1)));
-  s.jobs = top.Int("jobs", 0, 256, extends ? s.jobs : 0);
+  // Defaults: the extended campaign's, else CampaignSpec's (seed 1, jobs 0).
+  s.seed = static_cast<std::uint64_t>(top.Int("seed", 0, 2147483647, static_cast<int>(s.seed)));
+  s.jobs = top.Int("jobs", 0, 256, s.jobs);
   if (!extends) {
     const std::string base = top.String("base");
     s.base = LoadScenario(base.find('/') == std::string::npos && base.find(".yaml") == std::string::npos
@@ -1113,7 +1113,7 @@ CampaignSpec LoadCampaignFile(const std::string& path, int depth) {
       c.tolerance_ns = p.Double("tolerance_ns", 0.01, 100.0, "N s", c.tolerance_ns);
       c.first_push_step = p.Int("first_push_step", 1, 100, c.first_push_step);
       c.settle_s = p.Double("settle_s", 0.5, 60.0, "s", c.settle_s);
-      c.max_cells = p.Int("max_cells", 0, 4096, extends ? c.max_cells : 0);
+      c.max_cells = p.Int("max_cells", 0, 4096, c.max_cells);
       p.Finish();
     }
     top.OptionalMap("obstacles");
