@@ -592,6 +592,17 @@ int Main(int argc, char** argv) {
   j.Integer("lateral_margin_moves", static_cast<long long>(controller.telemetry().capture_lateral));
   j.Number("lateral_margin_max_m", controller.telemetry().capture_lateral_max_m);
   j.EndObject();
+  // Goal walks: touchdowns whose footsteps went around a standing obstacle, and the route's side changes.
+  j.BeginObject("detour");
+  j.Bool("enabled", setup.params.detour_enabled);
+  j.Integer("routes", static_cast<long long>(controller.telemetry().detour_routes));
+  j.Integer("side_switches", static_cast<long long>(controller.telemetry().detour_side_switches));
+  j.EndObject();
+  // Goal walks: touchdowns after which the footsteps were steps in place (a moving obstacle left no safe plan).
+  j.BeginObject("wait");
+  j.Bool("enabled", setup.params.wait_enabled);
+  j.Integer("steps", static_cast<long long>(controller.telemetry().wait_steps));
+  j.EndObject();
   LoopTimingJson(j, st, &observer.mpc_ms());
   MpcJson(j, mpc_client, setup.params.mpc_latency, observer.mpc_iterations_quantile(0.5),
           observer.mpc_iterations_quantile(0.99));

@@ -59,6 +59,22 @@ double StepsFace(const GoalGaitParams& p, const Pose& P, const Vec3& goal) {
          std::fabs(WrapAngle(goal.z() - bearing)) / p.max_turn_rad;
 }
 
+// Liftoffs of a plan [stance_next, stance_other, n footsteps] whose step i occupies [t0 + (i-1) T, t0 + i T]:
+// contact j (>= 2, footstep i = j - 1) swings again in step i + 2, the stance ones in steps 1 and 2; the last two
+// stay. Clears the contacts after them and sets the count.
+void SetLiftoffs(const GoalGaitParams& p, double t0, int n, core::ContactPlan* out) {
+  const int count = n + 2;
+  for (int j = 0; j < count; ++j) {
+    core::Contact& ct = out->contact[static_cast<std::size_t>(j)];
+    const int next_swing = j + 1;  // the step in which this contact's foot swings next (footstep i = j - 1: i + 2)
+    ct.t_liftoff = next_swing <= n ? t0 + static_cast<double>(next_swing - 1) * p.step_time_s + p.double_stance_s
+                                   : kInf;
+    if (j >= 2) ct.p_WS.z() = p.ground_z_m;
+  }
+  for (int j = count; j < core::kMaxContacts; ++j) out->contact[static_cast<std::size_t>(j)] = core::Contact{};
+  out->count = count;
+}
+
 bool AtGoal(const Pose& P, const Vec3& goal) {
   return std::hypot(P.x - goal.x(), P.y - goal.y()) <= 1e-6 && std::fabs(WrapAngle(P.yaw - goal.z())) <= 1e-6;
 }
@@ -142,8 +158,13 @@ std::uint8_t FirstSwingFoot(const core::Contact& left, const core::Contact& righ
 }
 
 core::Status GoalPlan(const GoalGaitParams& p, const core::Contact& stance_next, const core::Contact& stance_other,
-                      double t0, const Vec3& goal, core::ContactPlan* out, GoalPlanInfo* info) noexcept {
+                      double t0, const Vec3& goal, core::ContactPlan* out, GoalPlanInfo* info,
+                      const Route* route) noexcept {
   if (out == nullptr || info == nullptr) return core::Status::kInvalidInput;
+  const int n_route = route != nullptr ? route->count : 0;
+  if (n_route < 0 || n_route > kMaxRoutePoints) return core::Status::kInvalidInput;
+  for (int i = 0; i < n_route; ++i)
+    if (!route->p[static_cast<std::size_t>(i)].allFinite()) return core::Status::kInvalidInput;
   if (ValidateGoalGait(p) != core::Status::kOk || !Finite(t0) || !goal.allFinite() ||
       !stance_next.p_WS.allFinite() || !stance_other.p_WS.allFinite() || !Finite(stance_next.yaw) ||
       !Finite(stance_other.yaw) || stance_next.foot == stance_other.foot || stance_next.foot > core::kRight ||
@@ -167,11 +188,20 @@ core::Status GoalPlan(const GoalGaitParams& p, const core::Contact& stance_next,
   bool complete = prev_at_goal && beside_goal(stance_next);
   bool facing = false;
   std::uint8_t foot = stance_next.foot;
+  int wp = 0;  // the route's next waypoint
   while (!complete && n + 2 < core::kMaxContacts) {
+    // The route's waypoints first (facing each); one within a forward step counts as passed.
+    while (wp < n_route && std::hypot(route->p[static_cast<std::size_t>(wp)].x() - P.x,
+                                      route->p[static_cast<std::size_t>(wp)].y() - P.y) < p.max_forward_m)
+      ++wp;
+    const bool via = wp < n_route;
     // Strategy and target heading.
-    const double dx = goal.x() - P.x, dy = goal.y() - P.y;
-    const double d = std::hypot(dx, dy);
-    if (d <= p.face_goal_within_m) {
+    const double ax = via ? route->p[static_cast<std::size_t>(wp)].x() : goal.x();
+    const double ay = via ? route->p[static_cast<std::size_t>(wp)].y() : goal.y();
+    const double dx = ax - P.x, dy = ay - P.y;
+    if (via) {
+      facing = true;
+    } else if (std::hypot(goal.x() - P.x, goal.y() - P.y) <= p.face_goal_within_m) {
       facing = false;
     } else {
       const double n_face = StepsFace(p, P, goal), n_omni = StepsOmni(p, P, goal);
@@ -205,18 +235,28 @@ core::Status GoalPlan(const GoalGaitParams& p, const core::Contact& stance_next,
     P = Q;
     foot = foot == core::kLeft ? core::kRight : core::kLeft;
   }
-  const int count = n + 2;
-  // Liftoffs: contact j (>= 2, footstep i = j - 1) swings again in step i + 2, the stance ones in steps 1 and 2.
-  for (int j = 0; j < count; ++j) {
-    core::Contact& ct = out->contact[static_cast<std::size_t>(j)];
-    const int next_swing = j + 1;  // the step in which this contact's foot swings next (footstep i = j - 1: i + 2)
-    ct.t_liftoff = next_swing <= n ? t0 + static_cast<double>(next_swing - 1) * T + p.double_stance_s : kInf;
-    if (j >= 2) ct.p_WS.z() = p.ground_z_m;
-  }
-  for (int j = count; j < core::kMaxContacts; ++j) out->contact[static_cast<std::size_t>(j)] = core::Contact{};
-  out->count = count;
+  SetLiftoffs(p, t0, n, out);
   info->steps = n;
   info->complete = complete;
+  return core::Status::kOk;
+}
+
+core::Status StepInPlacePlan(const GoalGaitParams& p, const core::Contact& stance_next,
+                             const core::Contact& stance_other, double t0, int steps,
+                             core::ContactPlan* out) noexcept {
+  if (out == nullptr || ValidateGoalGait(p) != core::Status::kOk || !Finite(t0) || steps < 2 ||
+      steps > core::kMaxContacts - 2 || !stance_next.p_WS.allFinite() || !stance_other.p_WS.allFinite() ||
+      !Finite(stance_next.yaw) || !Finite(stance_other.yaw) || stance_next.foot == stance_other.foot ||
+      stance_next.foot > core::kRight || stance_other.foot > core::kRight)
+    return core::Status::kInvalidInput;
+  out->contact[0] = stance_next;
+  out->contact[1] = stance_other;
+  for (int i = 1; i <= steps; ++i) {
+    core::Contact& ct = out->contact[static_cast<std::size_t>(i + 1)];
+    ct = (i % 2 == 1) ? stance_next : stance_other;
+    ct.t_touchdown = t0 + static_cast<double>(i) * p.step_time_s;
+  }
+  SetLiftoffs(p, t0, steps, out);
   return core::Status::kOk;
 }
 

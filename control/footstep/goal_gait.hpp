@@ -6,6 +6,7 @@
 
 #include "control/core/messages/contact_plan.hpp"
 #include "control/core/status.hpp"
+#include "control/footstep/detour.hpp"
 
 namespace strider::footstep {
 
@@ -55,10 +56,19 @@ struct GoalPlanInfo {
 /// liftoffs set). Step i (i = 1..) occupies [t0 + (i-1) T, t0 + i T]: a double stance, then the swing; footstep i
 /// touches down at t0 + i T. The footsteps go to `goal` = (x, y, heading) in W. At most core::kMaxContacts contacts;
 /// the last two have t_liftoff = +inf. Every footstep is inside `reach` of the contact before it (clamped when the
-/// stance itself lies outside the nominal pattern, counted in info->clamped). @rt safe
+/// stance itself lies outside the nominal pattern, counted in info->clamped). With a `route` (detour.hpp) the
+/// midline first walks its waypoints, facing each (a waypoint within one forward step counts as passed), then to
+/// the goal as without one. @rt safe
 [[nodiscard]] core::Status GoalPlan(const GoalGaitParams& p, const core::Contact& stance_next,
                                     const core::Contact& stance_other, double t0, const core::Vec3& goal,
-                                    core::ContactPlan* out, GoalPlanInfo* info) noexcept;
+                                    core::ContactPlan* out, GoalPlanInfo* info, const Route* route = nullptr) noexcept;
+
+/// Writes the plan [stance_next, stance_other, `steps` footsteps in place]: every footstep lands where its foot
+/// stands (a step in place, to wait without stopping the walk), with GoalPlan's timing. steps in [2, kMaxContacts -
+/// 2]. @rt safe
+[[nodiscard]] core::Status StepInPlacePlan(const GoalGaitParams& p, const core::Contact& stance_next,
+                                           const core::Contact& stance_other, double t0, int steps,
+                                           core::ContactPlan* out) noexcept;
 
 /// Which foot should swing first from a double stance toward `goal`: the foot on the side the walk turns or moves
 /// to (left for a goal straight ahead, as the nominal walk). @rt safe

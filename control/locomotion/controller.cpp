@@ -90,6 +90,10 @@ void Controller::Init(const core::RobotDescription& desc, const ControllerParams
   if (!(p_.mpc_stale_s > p_.mpc.dt)) throw core::ConfigError("mpc.stale_s must exceed the node time mpc.dt");
   p_.capture.omega = std::sqrt(model::kGravity / p_.mpc.com_height);
   p_.capture.node_s = p_.mpc.dt;  // step-timing advances in whole MPC nodes
+  if (footstep::ValidateDetour(p_.detour) != core::Status::kOk)
+    throw core::ConfigError("detour: clearance_m, max_speed_mps, switch_gain_m must be finite and >= 0, spacing_m > 0.01 m");
+  if (p_.wait_max_steps < 1 || !(p_.wait_near_m >= 0.0)) throw core::ConfigError("wait: max_steps >= 1, near_m >= 0");
+  detour_memory_.Clear();
 }
 
 void Controller::KinematicInput(const TickInput& in, estimation::EstimatorInput* e) noexcept {
@@ -271,6 +275,9 @@ core::Status Controller::Command(const WalkCommand& c, double t) noexcept {
     // where it was going). The step limit starts again from here.
     if (!(c.max_step_length_m >= 0.05)) return core::Status::kInvalidInput;
     stance_goal_ = StanceGoal(c.goal);
+    detour_memory_.Clear();
+    waits_in_row_ = 0;
+    waiting_ = false;
     goal_gait_.max_forward_m = std::min(c.max_step_length_m, goal_gait_.reach.x_max_m);
     goal_cmd_ = c;
     goal_t0_ = t;
@@ -308,6 +315,10 @@ core::Status Controller::Command(const WalkCommand& c, double t) noexcept {
                            stance_goal, &plan, &info) != core::Status::kOk)
       return core::Status::kInvalidInput;
     stance_goal_ = stance_goal;
+    detour_memory_.Clear();
+    waits_in_row_ = 0;
+    waiting_ = false;
+    walk_plan_unsafe_ = false;
     walk_status_.goal = c.goal;
     walk_status_.goal_unreachable = false;
     walk_status_.goal_steps = 0;
@@ -379,17 +390,55 @@ void Controller::ContinueGoalWalk(int foot, double t) noexcept {
   walk_status_.goal_steps = walk_status_.steps_taken - goal_steps_at_start_;
   const bool over_steps = walk_status_.goal_steps >= goal_max_steps_;
   const bool over_time = goal_cmd_.timeout_s > 0.0 && t - goal_t0_ > goal_cmd_.timeout_s;
+  const Eigen::Vector2d mid = 0.5 * (nominal_.contact[static_cast<std::size_t>(o)].p_WS.head<2>() +
+                                     nominal_.contact[static_cast<std::size_t>(k)].p_WS.head<2>());
+  // The way around a standing obstacle that blocks the stance midpoint's line to the goal (detour.hpp).
+  footstep::Route route;
+  const footstep::Route* via = nullptr;
+  if (p_.detour_enabled && obstacles_.count > 0) {
+    if (footstep::DetourRoute(p_.detour, mid, stance_goal_.head<2>(), obstacles_, &detour_memory_, &route) ==
+            core::Status::kOk &&
+        route.count > 0) {
+      via = &route;
+      ++tel_.detour_routes;
+    }
+    tel_.detour_side_switches = detour_memory_.side_switches;
+  }
   core::ContactPlan plan;
   footstep::GoalPlanInfo info;
+  // Wait: no safe plan for the walk's footsteps while an obstacle nearby moves: steps in place until every such
+  // obstacle has stopped (at most wait_max_steps in a row), then on toward the goal.
+  const bool moving_near = p_.wait_enabled && MovingObstacleNear(mid);
+  const bool wait = !over_steps && !over_time && moving_near && (waiting_ || walk_plan_unsafe_) &&
+                    waits_in_row_ < p_.wait_max_steps;
+  if (wait) {
+    if (footstep::StepInPlacePlan(goal_gait_, nominal_.contact[static_cast<std::size_t>(o)],
+                                  nominal_.contact[static_cast<std::size_t>(k)],
+                                  nominal_.contact[static_cast<std::size_t>(k)].t_touchdown, 4, &plan) ==
+        core::Status::kOk) {
+      waiting_ = true;
+      ++waits_in_row_;
+      ++tel_.wait_steps;
+      AdoptGoalPlan(plan);
+      return;
+    }
+  }
+  if (!moving_near) waits_in_row_ = 0;  // a wait that ran out is not started again while the obstacle still moves
+  waiting_ = false;
+  walk_plan_unsafe_ = false;  // the new footsteps are the planner's to judge
   if (over_steps || over_time ||
       footstep::GoalPlan(goal_gait_, nominal_.contact[static_cast<std::size_t>(o)],
                          nominal_.contact[static_cast<std::size_t>(k)],
                          nominal_.contact[static_cast<std::size_t>(k)].t_touchdown, stance_goal_, &plan,
-                         &info) != core::Status::kOk) {
+                         &info, via) != core::Status::kOk) {
     StopAtNextTouchdown(t);  // give up: stand at the next touchdown
     walk_status_.goal_unreachable = true;
     return;
   }
+  AdoptGoalPlan(plan);
+}
+
+void Controller::AdoptGoalPlan(core::ContactPlan plan) noexcept {
   plan.seq = nominal_.seq + 1;
   plan.swing_height = p_.swing_height_m;
   // Until the planner's next reply, the planned contacts that survive keep the planner's positions.
@@ -406,6 +455,16 @@ void Controller::ContinueGoalWalk(int foot, double t) noexcept {
   nominal_ = plan;
   planned_ = next;
   ++walk_seq_;  // planner replies in flight were for the old sequence
+}
+
+bool Controller::MovingObstacleNear(const Eigen::Vector2d& p) const noexcept {
+  for (int i = 0; i < obstacles_.count; ++i) {
+    const core::ObstacleState& ob = obstacles_.obstacle[static_cast<std::size_t>(i)];
+    if (ob.v_WO.head<2>().norm() > p_.detour.max_speed_mps &&
+        (ob.p_WO.head<2>() - p).norm() - footstep::FootprintRadius(ob) < p_.wait_near_m)
+      return true;
+  }
+  return false;
 }
 
 void Controller::UpdateWalkStatus(double t) noexcept {
@@ -633,6 +692,8 @@ core::Status Controller::Walk(const TickInput& in, core::JointCommandSet* cmd) n
   tel_.planner_reply = false;
   tel_.planner_stale_reply = false;
   planner_in_force_ = walking_ && in.obstacles != nullptr && in.obstacles->count > 0;
+  if (planner_in_force_) obstacles_ = *in.obstacles;
+  else obstacles_.count = 0;
   if (planner_in_force_) {
     const auto t0 = std::chrono::steady_clock::now();
     if (tick_ % static_cast<std::uint64_t>(p_.planner_period_ticks) == 0) {
@@ -662,6 +723,7 @@ core::Status Controller::Walk(const TickInput& in, core::JointCommandSet* cmd) n
         tel_.planner_stale_reply = true;
       } else if (reply.result.status != core::Status::kInvalidInput &&
                  reply.result.status != core::Status::kNotInitialised) {
+        walk_plan_unsafe_ = !reply.result.safe;
         const std::uint32_t seq = planned_.seq + 1;
         planned_ = reply.plan;
         // Feet that touched down since the request keep their measured foothold (CommitFoothold).

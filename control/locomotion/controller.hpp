@@ -55,6 +55,9 @@ struct Telemetry {
   bool planner_ran = false;
   bool planner_safe = true;
   std::uint32_t planner_side_switches = 0;  ///< the planner's side switches so far (FootstepResult::side_switches)
+  std::uint32_t detour_routes = 0;          ///< goal-walk touchdowns whose footsteps follow a detour route
+  std::uint32_t detour_side_switches = 0;   ///< the detour gave up a remembered side (DetourMemory::side_switches)
+  std::uint32_t wait_steps = 0;             ///< goal-walk touchdowns after which the footsteps were steps in place
   double planner_clearance_m = 0.0;
   int planner_iterations = 0;
   bool mpc_submitted = false;  ///< a snapshot was handed to the MPC this tick
@@ -147,6 +150,10 @@ class Controller {
   void ResetStance() noexcept;
   /// Goal walk: regenerates the footsteps after the touchdown of `foot` at t toward the goal (goal_gait.hpp).
   void ContinueGoalWalk(int foot, double t) noexcept;
+  /// Makes `plan` (from the stance that just landed) the nominal and planned sequence of the goal walk. @rt safe
+  void AdoptGoalPlan(core::ContactPlan plan) noexcept;
+  /// An obstacle moving faster than detour.max_speed_mps within wait_near_m of p (its footprint's edge). @rt safe
+  bool MovingObstacleNear(const Eigen::Vector2d& p) const noexcept;
   /// Ends the walk at the first touchdown after t (kStop, heartbeat loss, goal given up).
   void StopAtNextTouchdown(double t) noexcept;
   /// Push recovery: moves the next footholds by the DCM error against the MPC's reference (capture_step.hpp).
@@ -187,6 +194,11 @@ class Controller {
   core::Vec3 stance_goal_ = core::Vec3::Zero();  ///< the goal as a stance-midpoint pose (base goal + base offset)
   Eigen::Vector2d base_to_stance_B_ = Eigen::Vector2d::Zero();  ///< standing: stance midpoint - base, base frame
   footstep::GoalGaitParams goal_gait_{};
+  core::ObstacleSet obstacles_{};          ///< the last tick's obstacles while walking (the detour's input)
+  footstep::DetourMemory detour_memory_{};  ///< the detour's side per obstacle, kept over one goal walk
+  int waits_in_row_ = 0;                    ///< consecutive step-in-place plans (ContinueGoalWalk)
+  bool waiting_ = false;                    ///< the footsteps are steps in place
+  bool walk_plan_unsafe_ = false;           ///< the planner's last reply for the current sequence was unsafe
   WalkCommand goal_cmd_{};
   double goal_t0_ = 0.0;          ///< time the goal was accepted [s]
   int goal_steps_at_start_ = 0;   ///< walk_status_.steps_taken then

@@ -7,6 +7,7 @@
 #include "control/core/robot_dims.hpp"
 #include "control/estimation/state_estimator.hpp"
 #include "control/footstep/capture_step.hpp"
+#include "control/footstep/detour.hpp"
 #include "control/footstep/footstep_optimiser.hpp"
 #include "control/locomotion/mpc_client.hpp"
 #include "control/locomotion/planner_client.hpp"
@@ -38,6 +39,17 @@ struct ControllerParams {
   /// mpc.com_height at Init.
   bool capture_enabled = true;
   footstep::CaptureParams capture;
+  /// Goal walks: route around a standing obstacle that blocks the way to the goal (detour.hpp), regenerated with
+  /// the footsteps at every touchdown.
+  bool detour_enabled = true;
+  footstep::DetourParams detour;
+  /// Goal walks: when the planner's reply for the walk's footsteps is unsafe while an obstacle within wait_near_m
+  /// moves (faster than detour.max_speed_mps), the footsteps after the next touchdown are steps in place until every
+  /// such obstacle has stopped, at most wait_max_steps in a row; then the walk goes on (around a standing obstacle
+  /// by the detour).
+  bool wait_enabled = false;  // off: seed 1 98 with it against 99 without (README)
+  int wait_max_steps = 8;
+  double wait_near_m = 2.5;
 };
 
 }  // namespace strider::locomotion

@@ -237,6 +237,20 @@ void ApplyParamsYaml(const std::string& yaml, const std::string& origin, Control
     p->capture.lateral_horizon_s = c->Double("lateral_horizon_s", 0.1, 1.5, "s", p->capture.lateral_horizon_s);
     c->Finish();
   }
+  if (auto d = top.OptionalMap("detour")) {  // goal walks: the way around a standing obstacle
+    p->detour_enabled = d->Bool("enabled", p->detour_enabled);
+    p->detour.clearance_m = d->Double("clearance_m", 0.0, 2.0, "m", p->detour.clearance_m);
+    p->detour.max_speed_mps = d->Double("max_speed_mps", 0.0, 1.0, "m/s", p->detour.max_speed_mps);
+    p->detour.spacing_m = d->Double("spacing_m", 0.05, 1.0, "m", p->detour.spacing_m);
+    p->detour.switch_gain_m = d->Double("switch_gain_m", 0.0, 5.0, "m", p->detour.switch_gain_m);
+    d->Finish();
+  }
+  if (auto w = top.OptionalMap("wait")) {  // goal walks: step in place while a moving obstacle leaves no safe plan
+    p->wait_enabled = w->Bool("enabled", p->wait_enabled);
+    p->wait_max_steps = w->Int("max_steps", 1, 30, p->wait_max_steps);
+    p->wait_near_m = w->Double("near_m", 0.0, 10.0, "m", p->wait_near_m);
+    w->Finish();
+  }
   if (auto g = top.OptionalMap("gait")) {
     p->swing_height_m = g->Double("swing_height_m", 0.0, 0.3, "m", p->swing_height_m);
     p->swing_sink_m = g->Double("swing_sink_m", 0.0, 0.05, "m", p->swing_sink_m);

@@ -193,6 +193,36 @@ TEST(GoalGait, AtTheGoalNoStepIsPlanned) {
   EXPECT_EQ(plan.contact[0].t_liftoff, std::numeric_limits<double>::infinity());
 }
 
+// Waiting: every footstep lands where its foot stands, the feet alternate, and the timing is GoalPlan's (each
+// stance foot lifts one double stance after the step starts, after the other foot has landed).
+TEST(GoalGait, StepInPlaceKeepsEveryFootWhereItStands) {
+  GoalGaitParams p;
+  const core::Contact r = Stance(core::kRight, 1.0, -0.12, 0.3), l = Stance(core::kLeft, 1.05, 0.09, 0.25);
+  core::ContactPlan plan;
+  const double t0 = 4.0;
+  ASSERT_EQ(StepInPlacePlan(p, r, l, t0, 4, &plan), core::Status::kOk);
+  ASSERT_EQ(plan.count, 6);
+  for (int j = 2; j < plan.count; ++j) {
+    const core::Contact& c = plan.contact[static_cast<std::size_t>(j)];
+    const core::Contact& same = c.foot == core::kRight ? r : l;
+    EXPECT_NE(c.foot, plan.contact[static_cast<std::size_t>(j - 1)].foot);
+    EXPECT_DOUBLE_EQ(c.p_WS.x(), same.p_WS.x());
+    EXPECT_DOUBLE_EQ(c.p_WS.y(), same.p_WS.y());
+    EXPECT_DOUBLE_EQ(c.yaw, same.yaw);
+    EXPECT_NEAR(c.t_touchdown, t0 + (j - 1) * p.step_time_s, 1e-12);
+    EXPECT_LT(c.t_touchdown, plan.contact[static_cast<std::size_t>(j - 1)].t_liftoff + p.step_time_s);
+  }
+  EXPECT_EQ(plan.contact[0].foot, core::kRight);
+  EXPECT_NEAR(plan.contact[0].t_liftoff, t0 + p.double_stance_s, 1e-12);
+  EXPECT_NEAR(plan.contact[1].t_liftoff, t0 + p.step_time_s + p.double_stance_s, 1e-12);
+  EXPECT_EQ(plan.contact[4].t_liftoff, std::numeric_limits<double>::infinity());
+  EXPECT_EQ(plan.contact[5].t_liftoff, std::numeric_limits<double>::infinity());
+  EXPECT_EQ(StepInPlacePlan(p, r, l, t0, 1, &plan), core::Status::kInvalidInput);
+  EXPECT_EQ(StepInPlacePlan(p, r, r, t0, 4, &plan), core::Status::kInvalidInput);
+  EXPECT_EQ(StepInPlacePlan(p, r, l, NAN, 4, &plan), core::Status::kInvalidInput);
+  EXPECT_EQ(StepInPlacePlan(p, r, l, t0, core::kMaxContacts - 1, &plan), core::Status::kInvalidInput);
+}
+
 TEST(GoalGait, FirstSwingFootIsOnTheSideOfTheTurn) {
   const core::Contact l = Stance(core::kLeft, 0, 0.1, 0), r = Stance(core::kRight, 0, -0.1, 0);
   EXPECT_EQ(FirstSwingFoot(l, r, Vec3(2, 0, 0)), core::kLeft);

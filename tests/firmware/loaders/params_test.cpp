@@ -28,7 +28,8 @@ TEST(ParamsTest, OverridesApplyAndTheRestKeepsItsDefault) {
   ControllerParams p = def;
   ApplyParamsYaml("control: {rate_hz: 800}\nmpc: {max_iter_warm: 50, mu: 0.6}\n"
                   "planner: {rd_y_max_m: 0.35, whole_body: false}\nwbc: {com_kp: [10, 20, 30]}\n"
-                  "estimator: {load_trust: true, trust_load_hi_n: 250}\n",
+                  "estimator: {load_trust: true, trust_load_hi_n: 250}\n"
+                  "detour: {enabled: false, clearance_m: 0.7}\nwait: {enabled: true, max_steps: 4}\n",
                   "p.yaml", &p);
   EXPECT_DOUBLE_EQ(p.rate_hz, 800.0);
   EXPECT_EQ(p.mpc.solver.max_iter_warm, 50);
@@ -40,6 +41,14 @@ TEST(ParamsTest, OverridesApplyAndTheRestKeepsItsDefault) {
   EXPECT_FALSE(def.estimator.load_trust);
   EXPECT_DOUBLE_EQ(p.estimator.trust_load_hi_n, 250.0);
   EXPECT_DOUBLE_EQ(p.estimator.trust_load_lo_n, def.estimator.trust_load_lo_n);
+  EXPECT_TRUE(def.detour_enabled);
+  EXPECT_FALSE(p.detour_enabled);
+  EXPECT_DOUBLE_EQ(p.detour.clearance_m, 0.7);
+  EXPECT_DOUBLE_EQ(p.detour.switch_gain_m, def.detour.switch_gain_m);
+  EXPECT_FALSE(def.wait_enabled);
+  EXPECT_TRUE(p.wait_enabled);
+  EXPECT_EQ(p.wait_max_steps, 4);
+  EXPECT_DOUBLE_EQ(p.wait_near_m, def.wait_near_m);
   // Untouched fields of the same sections.
   EXPECT_DOUBLE_EQ(p.planner.rd_y_min_m, def.planner.rd_y_min_m);
   EXPECT_DOUBLE_EQ(p.planner.d_th_m, def.planner.d_th_m);
@@ -59,6 +68,8 @@ TEST(ParamsTest, BadInputNamesTheFieldAndTheAllowedRange) {
   const auto trust = ErrorOf("estimator: {trust_load_lo_n: 100, trust_load_hi_n: 50}\n");
   EXPECT_NE(trust.find("estimator.trust_load_hi_n = 50 must be above trust_load_lo_n (100 N)"), std::string::npos)
       << trust;
+  const auto detour = ErrorOf("detour: {spacing_m: 0.01}\n");
+  EXPECT_NE(detour.find("detour.spacing_m = 0.01 is out of range [0.05, 1] m"), std::string::npos) << detour;
   const auto type = ErrorOf("mpc: {max_iter_warm: many}\n");
   EXPECT_NE(type.find("mpc.max_iter_warm must be an integer in [1, 100]"), std::string::npos) << type;
   const auto section = ErrorOf("mcp: {mu: 0.5}\n");

@@ -34,7 +34,7 @@ endif()
 set(RT_PATH_SRCS
   control/model/robot_model.cpp control/model/configuration.cpp
   control/estimation/state_estimator.cpp
-  control/footstep/nominal_plan.cpp control/footstep/goal_gait.cpp control/footstep/capture_step.cpp control/footstep/footstep_optimiser.cpp
+  control/footstep/nominal_plan.cpp control/footstep/detour.cpp control/footstep/goal_gait.cpp control/footstep/capture_step.cpp control/footstep/footstep_optimiser.cpp
   control/wbc/qp_solver.cpp control/wbc/standing_controller.cpp control/wbc/whole_body_controller.cpp
   control/safety/safety_supervisor.cpp
   control/mpc/mpc_config.cpp control/mpc/contact_schedule.cpp control/mpc/foot_trajectory.cpp
