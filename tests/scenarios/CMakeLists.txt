@@ -24,9 +24,18 @@ add_test(NAME scenario_obstacle_sim_test
 add_test(NAME scenario_goal_turn_sim_test
   COMMAND ${CHECK} ${SIM} ${OUT}/goal_turn ${CMAKE_CURRENT_SOURCE_DIR}/goal_turn.yaml --expect ${COMMON_EXPECT}
           goal_reached=true goal_unreachable=false --max goal_error_m=0.05)
+# The sphere stands on the way: the footsteps follow the detour route around it (the planner alone kept 0.17 m).
 add_test(NAME scenario_goal_obstacle_sim_test
   COMMAND ${CHECK} ${SIM} ${OUT}/goal_obstacle ${CMAKE_CURRENT_SOURCE_DIR}/goal_obstacle.yaml --expect
-          ${COMMON_EXPECT} goal_reached=true --max goal_error_m=0.05 --min min_obstacle_clearance_m=0.0)
+          ${COMMON_EXPECT} goal_reached=true --max goal_error_m=0.05 detour.side_switches=0
+          --min min_obstacle_clearance_m=0.3 detour.routes=1)
+# A slow sphere crosses the way and stops on it: with the (optional) wait, steps in place while it moves, then the
+# detour; without the wait (the default) this scene falls at 11.2 s.
+add_test(NAME scenario_goal_wait_sim_test
+  COMMAND ${CHECK} ${SIM} ${OUT}/goal_wait ${CMAKE_CURRENT_SOURCE_DIR}/goal_wait.yaml
+          --args "--config ${CMAKE_CURRENT_SOURCE_DIR}/wait_on.yaml" --expect
+          ${COMMON_EXPECT} goal_reached=true --max goal_error_m=0.05 --min wait.steps=1 detour.routes=1
+          min_obstacle_clearance_m=0.1)
 # A goal given up at its step limit ends standing with goal_unreachable (not a fall).
 add_test(NAME scenario_goal_unreachable_sim_test
   COMMAND ${CHECK} ${SIM} ${OUT}/goal_unreachable ${CMAKE_CURRENT_SOURCE_DIR}/goal_unreachable.yaml --expect
@@ -50,7 +59,8 @@ add_test(NAME scenario_determinism_sim_test
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_determinism.py ${SIM} ${OUT}/determinism push 4
           --imu-noise)
 set_tests_properties(scenario_stand_sim_test scenario_walk_sim_test scenario_push_sim_test scenario_obstacle_sim_test
-                     scenario_goal_turn_sim_test scenario_goal_obstacle_sim_test scenario_goal_redirect_sim_test
+                     scenario_goal_turn_sim_test scenario_goal_obstacle_sim_test scenario_goal_wait_sim_test
+                     scenario_goal_redirect_sim_test
                      scenario_goal_unreachable_sim_test scenario_goal_turn_load_trust_sim_test
                      scenario_walk_800hz_sim_test scenario_determinism_sim_test
                      PROPERTIES LABELS sim RUN_SERIAL TRUE TIMEOUT 900)
