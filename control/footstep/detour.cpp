@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: MIT
 // Detour route around a standing obstacle (detour.hpp). The shortest way around a disc of radius R from P to G is
 // the tangent from P, the arc, the tangent to G; the side is the one of the two with the shorter length, kept per
-// obstacle id with hysteresis.
+// obstacle id with hysteresis. Standing obstacles with overlapping discs are one: the disc enclosing them.
 #include "control/footstep/detour.hpp"
 
 #include <algorithm>
@@ -106,10 +106,41 @@ core::Status DetourRoute(const DetourParams& p, const Vec2& from, const Vec2& go
   }
   if (first < 0) return core::Status::kOk;
   const core::ObstacleState& ob = obstacles.obstacle[static_cast<std::size_t>(first)];
-  const Vec2 c = ob.p_WO.head<2>();
+  // Standing obstacles whose route discs overlap it leave no way between them at the route's clearance: the route
+  // goes around the smallest disc that encloses them all (grown one overlapping disc at a time).
+  Vec2 c = ob.p_WO.head<2>();
+  double r_route = first_r;
+  std::array<bool, core::kMaxObstacles> in{};
+  in[static_cast<std::size_t>(first)] = true;
+  for (bool grew = true; grew;) {
+    grew = false;
+    for (int o = 0; o < obstacles.count; ++o) {
+      const core::ObstacleState& other = obstacles.obstacle[static_cast<std::size_t>(o)];
+      if (in[static_cast<std::size_t>(o)] || other.v_WO.head<2>().norm() > p.max_speed_mps) continue;
+      const Vec2 c2 = other.p_WO.head<2>();
+      const double r2 = FootprintRadius(other) + p.clearance_m;
+      const double d = (c2 - c).norm();
+      if (!(d < r_route + r2)) continue;
+      in[static_cast<std::size_t>(o)] = true;
+      grew = true;
+      if (d + r2 <= r_route) continue;  // inside already
+      if (d + r_route <= r2) {
+        c = c2;
+        r_route = r2;
+        continue;
+      }
+      const double r_new = 0.5 * (d + r_route + r2);
+      c += (r_new - r_route) / d * (c2 - c);
+      r_route = r_new;
+    }
+  }
+  if (!((goal - c).norm() > r_route)) {  // the goal inside the enclosing disc: around the first one alone
+    c = ob.p_WO.head<2>();
+    r_route = first_r;
+  }
   Route left, right;  // +1, -1
-  const bool ok_l = Around(p, from, goal, c, first_r, +1, &left);
-  const bool ok_r = Around(p, from, goal, c, first_r, -1, &right);
+  const bool ok_l = Around(p, from, goal, c, r_route, +1, &left);
+  const bool ok_r = Around(p, from, goal, c, r_route, -1, &right);
   if (!ok_l || !ok_r) return core::Status::kOk;  // the goal is inside the route radius
   int remembered = 0, slot = -1;
   if (memory != nullptr)

@@ -106,6 +106,43 @@ TEST(Detour, StartInsideTheRadiusGoesAlongTheCircle) {
   EXPECT_EQ(r.side, -1);  // the start is below the obstacle (y < c.y): the walk passes below, the obstacle on its left
 }
 
+// Two standing spheres whose route discs overlap (no way between them at the clearance): the route goes around
+// both, keeping the route radius from each; when the enclosing disc would hold the goal, around the first alone.
+TEST(Detour, OverlappingObstaclesAreGoneAroundAsOne) {
+  DetourParams p;
+  core::ObstacleSet two = One(1.2, 0.05, 0.3);
+  two.count = 2;
+  two.obstacle[1] = two.obstacle[0];
+  two.obstacle[1].id = 4;
+  two.obstacle[1].p_WO = Vec3(2.0, -0.05, 0.3);  // 0.81 m apart, discs of 0.9 m
+  const Vec2 from(0.0, 0.0), goal(4.0, 0.0);
+  Route r;
+  ASSERT_EQ(DetourRoute(p, from, goal, two, nullptr, &r), core::Status::kOk);
+  ASSERT_GT(r.count, 1);
+  for (int o = 0; o < 2; ++o) {
+    const Poly poly = Measure(from, r, goal, two.obstacle[static_cast<std::size_t>(o)].p_WO.head<2>());
+    EXPECT_GE(poly.closest, 0.9 - 0.05) << "obstacle " << o;
+  }
+  // Each alone would give a route that passes through the other's disc.
+  core::ObstacleSet first = two;
+  first.count = 1;
+  Route r1;
+  ASSERT_EQ(DetourRoute(p, from, goal, first, nullptr, &r1), core::Status::kOk);
+  EXPECT_LT(Measure(from, r1, goal, two.obstacle[1].p_WO.head<2>()).closest, 0.9 - 0.05);
+  // A moving second sphere is not merged.
+  core::ObstacleSet moving = two;
+  moving.obstacle[1].v_WO = Vec3(0.0, 0.3, 0.0);
+  Route rm;
+  ASSERT_EQ(DetourRoute(p, from, goal, moving, nullptr, &rm), core::Status::kOk);
+  EXPECT_NEAR(Measure(from, rm, goal, two.obstacle[0].p_WO.head<2>()).length, r1.length_m, 0.05);
+  // The goal inside the enclosing disc (but outside each sphere's): around the first alone.
+  Route rg;
+  ASSERT_EQ(DetourRoute(p, from, Vec2(2.4, 0.85), two, nullptr, &rg), core::Status::kOk);
+  ASSERT_GT(rg.count, 0);
+  for (int i = 0; i < rg.count; ++i)
+    EXPECT_NEAR((rg.p[static_cast<std::size_t>(i)] - two.obstacle[0].p_WO.head<2>()).norm(), 0.9, 1e-9);
+}
+
 TEST(Detour, MovingObstaclesAndGoalsInsideTheRadiusGiveNoRoute) {
   DetourParams p;
   Route r;
