@@ -1,7 +1,8 @@
 // SPDX-License-Identifier: MIT
 // Detour route around a standing obstacle (detour.hpp). The shortest way around a disc of radius R from P to G is
 // the tangent from P, the arc, the tangent to G; the side is the one of the two with the shorter length, kept per
-// obstacle id with hysteresis. Standing obstacles with overlapping discs are one: the disc enclosing them.
+// obstacle id with hysteresis. Optionally, standing obstacles with overlapping discs are one: the disc enclosing
+// them.
 #include "control/footstep/detour.hpp"
 
 #include <algorithm>
@@ -112,7 +113,7 @@ core::Status DetourRoute(const DetourParams& p, const Vec2& from, const Vec2& go
   double r_route = first_r;
   std::array<bool, core::kMaxObstacles> in{};
   in[static_cast<std::size_t>(first)] = true;
-  for (bool grew = true; grew;) {
+  for (bool grew = p.merge_overlapping; grew;) {
     grew = false;
     for (int o = 0; o < obstacles.count; ++o) {
       const core::ObstacleState& other = obstacles.obstacle[static_cast<std::size_t>(o)];

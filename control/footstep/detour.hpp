@@ -3,8 +3,8 @@
 // goal, the way around it as a polyline of waypoints (the tangent from the robot, an arc at the detour radius, the
 // tangent to the goal). The goal gait (goal_gait.hpp) walks the polyline facing each waypoint, so a blocked walk
 // turns and walks around the obstacle at a distance where the local planner's collision rows stay inactive,
-// instead of side-stepping along the planner's d_th boundary. Standing obstacles too close together to pass between
-// are gone around as one. Moving obstacles are left to the local planner: their
+// instead of side-stepping along the planner's d_th boundary (optionally, standing obstacles too close together to
+// pass between are gone around as one). Moving obstacles are left to the local planner: their
 // stopping place is not known, and the planner predicts their sweep.
 #pragma once
 
@@ -40,6 +40,9 @@ struct DetourParams {
   double spacing_m = 0.25;
   /// The side chosen for an obstacle is kept until the other is shorter by more than this [m].
   double switch_gain_m = 0.5;
+  /// Go around standing obstacles whose route discs overlap as one (their enclosing disc). Off: measured no better
+  /// on the tuning campaign (seed 1 99 either way), worse on the wide one (README).
+  bool merge_overlapping = false;
 };
 
 /// Checks DetourParams (finite, positive). @rt safe
@@ -61,8 +64,8 @@ struct DetourMemory {
 double FootprintRadius(const core::ObstacleState& o) noexcept;
 
 /// The route from `from` to `goal` around the first standing obstacle that blocks the segment between them (the
-/// nearest along it) — with every standing obstacle whose route disc overlaps it, around the disc enclosing them
-/// (no way between them keeps the clearance) — on the remembered side or, for a new obstacle, the shorter one. `route->count` 0: nothing
+/// nearest along it) — with `merge_overlapping`, with every standing obstacle whose route disc overlaps it, around
+/// the disc enclosing them — on the remembered side or, for a new obstacle, the shorter one. `route->count` 0: nothing
 /// blocks, or the goal itself lies inside an obstacle's route radius (the planner and the gait's own give-up rules
 /// decide then). `memory` (may be null) keeps the sides; obstacles no longer seen are forgotten. @rt safe
 [[nodiscard]] core::Status DetourRoute(const DetourParams& p, const Eigen::Vector2d& from, const Eigen::Vector2d& goal,

@@ -243,6 +243,7 @@ void ApplyParamsYaml(const std::string& yaml, const std::string& origin, Control
     p->detour.max_speed_mps = d->Double("max_speed_mps", 0.0, 1.0, "m/s", p->detour.max_speed_mps);
     p->detour.spacing_m = d->Double("spacing_m", 0.05, 1.0, "m", p->detour.spacing_m);
     p->detour.switch_gain_m = d->Double("switch_gain_m", 0.0, 5.0, "m", p->detour.switch_gain_m);
+    p->detour.merge_overlapping = d->Bool("merge_overlapping", p->detour.merge_overlapping);
     d->Finish();
   }
   if (auto w = top.OptionalMap("wait")) {  // goal walks: step in place while a moving obstacle leaves no safe plan

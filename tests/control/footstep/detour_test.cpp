@@ -106,10 +106,12 @@ TEST(Detour, StartInsideTheRadiusGoesAlongTheCircle) {
   EXPECT_EQ(r.side, -1);  // the start is below the obstacle (y < c.y): the walk passes below, the obstacle on its left
 }
 
-// Two standing spheres whose route discs overlap (no way between them at the clearance): the route goes around
-// both, keeping the route radius from each; when the enclosing disc would hold the goal, around the first alone.
+// merge_overlapping: two standing spheres whose route discs overlap (no way between them at the clearance): the
+// route goes around both, keeping the route radius from each; when the enclosing disc would hold the goal, around
+// the first alone. Without the option (below, `first`) the route passes through the second's disc.
 TEST(Detour, OverlappingObstaclesAreGoneAroundAsOne) {
   DetourParams p;
+  p.merge_overlapping = true;
   core::ObstacleSet two = One(1.2, 0.05, 0.3);
   two.count = 2;
   two.obstacle[1] = two.obstacle[0];
@@ -123,12 +125,16 @@ TEST(Detour, OverlappingObstaclesAreGoneAroundAsOne) {
     const Poly poly = Measure(from, r, goal, two.obstacle[static_cast<std::size_t>(o)].p_WO.head<2>());
     EXPECT_GE(poly.closest, 0.9 - 0.05) << "obstacle " << o;
   }
-  // Each alone would give a route that passes through the other's disc.
+  // The first alone, or both without the option, give a route that passes through the other's disc.
   core::ObstacleSet first = two;
   first.count = 1;
-  Route r1;
+  Route r1, r0;
   ASSERT_EQ(DetourRoute(p, from, goal, first, nullptr, &r1), core::Status::kOk);
   EXPECT_LT(Measure(from, r1, goal, two.obstacle[1].p_WO.head<2>()).closest, 0.9 - 0.05);
+  DetourParams off = p;
+  off.merge_overlapping = false;
+  ASSERT_EQ(DetourRoute(off, from, goal, two, nullptr, &r0), core::Status::kOk);
+  EXPECT_NEAR(r0.length_m, r1.length_m, 1e-9);
   // A moving second sphere is not merged.
   core::ObstacleSet moving = two;
   moving.obstacle[1].v_WO = Vec3(0.0, 0.3, 0.0);

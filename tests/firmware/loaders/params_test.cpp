@@ -29,7 +29,7 @@ TEST(ParamsTest, OverridesApplyAndTheRestKeepsItsDefault) {
   ApplyParamsYaml("control: {rate_hz: 800}\nmpc: {max_iter_warm: 50, mu: 0.6}\n"
                   "planner: {rd_y_max_m: 0.35, whole_body: false}\nwbc: {com_kp: [10, 20, 30]}\n"
                   "estimator: {load_trust: true, trust_load_hi_n: 250}\n"
-                  "detour: {enabled: false, clearance_m: 0.7}\nwait: {enabled: true, max_steps: 4}\n",
+                  "detour: {enabled: false, clearance_m: 0.7, merge_overlapping: true}\nwait: {enabled: true, max_steps: 4}\n",
                   "p.yaml", &p);
   EXPECT_DOUBLE_EQ(p.rate_hz, 800.0);
   EXPECT_EQ(p.mpc.solver.max_iter_warm, 50);
@@ -44,6 +44,8 @@ TEST(ParamsTest, OverridesApplyAndTheRestKeepsItsDefault) {
   EXPECT_TRUE(def.detour_enabled);
   EXPECT_FALSE(p.detour_enabled);
   EXPECT_DOUBLE_EQ(p.detour.clearance_m, 0.7);
+  EXPECT_TRUE(p.detour.merge_overlapping);
+  EXPECT_FALSE(def.detour.merge_overlapping);
   EXPECT_DOUBLE_EQ(p.detour.switch_gain_m, def.detour.switch_gain_m);
   EXPECT_FALSE(def.wait_enabled);
   EXPECT_TRUE(p.wait_enabled);
