@@ -392,18 +392,6 @@ void Controller::ContinueGoalWalk(int foot, double t) noexcept {
   const bool over_time = goal_cmd_.timeout_s > 0.0 && t - goal_t0_ > goal_cmd_.timeout_s;
   const Eigen::Vector2d mid = 0.5 * (nominal_.contact[static_cast<std::size_t>(o)].p_WS.head<2>() +
                                      nominal_.contact[static_cast<std::size_t>(k)].p_WS.head<2>());
-  // The way around a standing obstacle that blocks the stance midpoint's line to the goal (detour.hpp).
-  footstep::Route route;
-  const footstep::Route* via = nullptr;
-  if (p_.detour_enabled && obstacles_.count > 0) {
-    if (footstep::DetourRoute(p_.detour, mid, stance_goal_.head<2>(), obstacles_, &detour_memory_, &route) ==
-            core::Status::kOk &&
-        route.count > 0) {
-      via = &route;
-      ++tel_.detour_routes;
-    }
-    tel_.detour_side_switches = detour_memory_.side_switches;
-  }
   core::ContactPlan plan;
   footstep::GoalPlanInfo info;
   // Wait: no safe plan for the walk's footsteps while an obstacle nearby moves: steps in place until every such
@@ -426,6 +414,18 @@ void Controller::ContinueGoalWalk(int foot, double t) noexcept {
   if (!moving_near) waits_in_row_ = 0;  // a wait that ran out is not started again while the obstacle still moves
   waiting_ = false;
   walk_plan_unsafe_ = false;  // the new footsteps are the planner's to judge
+  // The way around a standing obstacle that blocks the stance midpoint's line to the goal (detour.hpp).
+  footstep::Route route;
+  const footstep::Route* via = nullptr;
+  if (p_.detour_enabled && obstacles_.count > 0) {
+    if (footstep::DetourRoute(p_.detour, mid, stance_goal_.head<2>(), obstacles_, &detour_memory_, &route) ==
+            core::Status::kOk &&
+        route.count > 0) {
+      via = &route;
+      ++tel_.detour_routes;
+    }
+    tel_.detour_side_switches = detour_memory_.side_switches;
+  }
   if (over_steps || over_time ||
       footstep::GoalPlan(goal_gait_, nominal_.contact[static_cast<std::size_t>(o)],
                          nominal_.contact[static_cast<std::size_t>(k)],
