@@ -75,6 +75,12 @@ void SetLiftoffs(const GoalGaitParams& p, double t0, int n, core::ContactPlan* o
   out->count = count;
 }
 
+// Two stance contacts a plan can start from: finite, one per foot.
+bool ValidStance(const core::Contact& a, const core::Contact& b) {
+  return a.p_WS.allFinite() && b.p_WS.allFinite() && Finite(a.yaw) && Finite(b.yaw) && a.foot != b.foot &&
+         a.foot <= core::kRight && b.foot <= core::kRight;
+}
+
 bool AtGoal(const Pose& P, const Vec3& goal) {
   return std::hypot(P.x - goal.x(), P.y - goal.y()) <= 1e-6 && std::fabs(WrapAngle(P.yaw - goal.z())) <= 1e-6;
 }
@@ -166,9 +172,7 @@ core::Status GoalPlan(const GoalGaitParams& p, const core::Contact& stance_next,
   for (int i = 0; i < n_route; ++i)
     if (!route->p[static_cast<std::size_t>(i)].allFinite()) return core::Status::kInvalidInput;
   if (ValidateGoalGait(p) != core::Status::kOk || !Finite(t0) || !goal.allFinite() ||
-      !stance_next.p_WS.allFinite() || !stance_other.p_WS.allFinite() || !Finite(stance_next.yaw) ||
-      !Finite(stance_other.yaw) || stance_next.foot == stance_other.foot || stance_next.foot > core::kRight ||
-      stance_other.foot > core::kRight)
+      !ValidStance(stance_next, stance_other))
     return core::Status::kInvalidInput;
   *info = GoalPlanInfo{};
   const double T = p.step_time_s;
@@ -245,9 +249,7 @@ core::Status StepInPlacePlan(const GoalGaitParams& p, const core::Contact& stanc
                              const core::Contact& stance_other, double t0, int steps,
                              core::ContactPlan* out) noexcept {
   if (out == nullptr || ValidateGoalGait(p) != core::Status::kOk || !Finite(t0) || steps < 2 ||
-      steps > core::kMaxContacts - 2 || !stance_next.p_WS.allFinite() || !stance_other.p_WS.allFinite() ||
-      !Finite(stance_next.yaw) || !Finite(stance_other.yaw) || stance_next.foot == stance_other.foot ||
-      stance_next.foot > core::kRight || stance_other.foot > core::kRight)
+      steps > core::kMaxContacts - 2 || !ValidStance(stance_next, stance_other))
     return core::Status::kInvalidInput;
   out->contact[0] = stance_next;
   out->contact[1] = stance_other;
