@@ -598,6 +598,17 @@ int Main(int argc, char** argv) {
   j.Integer("routes", static_cast<long long>(controller.telemetry().detour_routes));
   j.Integer("side_switches", static_cast<long long>(controller.telemetry().detour_side_switches));
   j.EndObject();
+  // Swing feet: mid-swing retargets, those cut to the acceleration bound, and MPC footholds left unused because they
+  // were solved for an earlier target (swing_tracker.hpp).
+  {
+    const locomotion::SwingStats& sw = controller.swing().stats();
+    j.BeginObject("swing");
+    j.Integer("retargets", static_cast<long long>(sw.retargets));
+    j.Integer("retargets_cut", static_cast<long long>(sw.retargets_cut));
+    j.Number("cut_max_m", sw.cut_max_m);
+    j.Integer("mpc_footholds_ignored", static_cast<long long>(sw.mpc_footholds_ignored));
+    j.EndObject();
+  }
   // Goal walks: touchdowns after which the footsteps were steps in place (a moving obstacle left no safe plan).
   j.BeginObject("wait");
   j.Bool("enabled", setup.params.wait_enabled);

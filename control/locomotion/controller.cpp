@@ -86,7 +86,14 @@ void Controller::Init(const core::RobotDescription& desc, const ControllerParams
     planner_ = &inline_planner_;
   }
   if (p_.planner_period_ticks < 1) throw core::ConfigError("planner.period_ticks must be >= 1");
-  swing_.Init(SwingConfig{p_.swing_height_m, p_.swing_sink_m, p_.swing_freeze_fraction});
+  {
+    // The MPC keeps a free foothold within +-foothold_box_m (x and y) of the target it was given: a foothold
+    // farther than the box's half-diagonal (plus 2 cm) from the current target belongs to an earlier one.
+    const double box = p_.mpc.foothold_box_m;
+    swing_.Init(SwingConfig{p_.swing_height_m, p_.swing_sink_m, p_.swing_freeze_fraction,
+                            p_.swing_retarget_accel_mps2,
+                            p_.swing_mpc_foothold_check && box > 0.0 ? std::sqrt(2.0) * box + 0.02 : 0.0});
+  }
   if (!(p_.mpc_stale_s > p_.mpc.dt)) throw core::ConfigError("mpc.stale_s must exceed the node time mpc.dt");
   p_.capture.omega = std::sqrt(model::kGravity / p_.mpc.com_height);
   p_.capture.node_s = p_.mpc.dt;  // step-timing advances in whole MPC nodes

@@ -133,6 +133,7 @@ class Controller {
   const core::ActuatedVector& measured_q() const noexcept { return q_meas_; }
   /// The robot model (constant after Init). @rt safe
   const model::RobotModel& model() const noexcept { return model_; }
+  const SwingTracker& swing() const noexcept { return swing_; }
   const wbc::WholeBodyController& wbc() const noexcept { return wbc_; }
   /// Time of the last footstep touchdown of the walk (inf when not walking).
   double walk_end_s() const noexcept;

@@ -35,6 +35,12 @@ struct ControllerParams {
   double swing_height_m = 0.08;
   double swing_sink_m = 0.01;    ///< swing reference ends this far below the surface
   double swing_freeze_fraction = 0.8;  ///< the touchdown target is frozen for the last 20 % of a swing
+  /// A mid-swing retarget adds at most this x-y acceleration [m/s^2] (<= 0: unbounded, the default: a bound of 20
+  /// cost a held-out run and fixed none; README).
+  double swing_retarget_accel_mps2 = 0.0;
+  /// The MPC's foothold replaces the planner's swing target only within sqrt(2) mpc.foothold_box_m + 2 cm of it
+  /// (farther, the MPC plan was solved for an earlier target; swing_tracker.hpp). false: always (the former rule).
+  bool swing_mpc_foothold_check = true;
   /// Push recovery: capture-point step adjustment at every MPC snapshot (capture_step.hpp); omega is derived from
   /// mpc.com_height at Init.
   bool capture_enabled = true;

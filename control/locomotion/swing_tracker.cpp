@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 #include "control/locomotion/swing_tracker.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "control/core/status.hpp"
@@ -43,19 +44,42 @@ FootTarget SwingTracker::Update(int foot, double t, const core::ContactPlan& pla
   if (mpc_plan != nullptr && t1 <= mpc_plan->t0 + core::kMpcIntervals * mpc_plan->dt) {
     mpc::PlanSample at_touchdown;
     if (mpc::InterpolatePlan(*mpc_plan, t1, mpc::ForceInterpolation::kZeroOrderHold, &at_touchdown) ==
-        core::Status::kOk)
-      target.head<2>() = at_touchdown.p_foot[i].head<2>();
+        core::Status::kOk) {
+      const Eigen::Vector2d mpc_xy = at_touchdown.p_foot[i].head<2>();
+      if (cfg_.mpc_foothold_tolerance_m <= 0.0 ||
+          (mpc_xy - target.head<2>()).norm() <= cfg_.mpc_foothold_tolerance_m)
+        target.head<2>() = mpc_xy;
+      else
+        ++stats_.mpc_footholds_ignored;
+    }
   }
   const double s = (t - t0) / (t1 - t0 > 1e-3 ? t1 - t0 : 1e-3);
   if (!ft.started) {
     ft.target = target;
+    ft.requested = target.head<2>();
     ft.xy.Start(ft.liftoff.head<2>(), target.head<2>(), t0, t1);
     ft.started = true;
-  } else if (s < cfg_.freeze_fraction && ((target.head<2>() - ft.target.head<2>()).norm() > 1e-4 ||
+  } else if (s < cfg_.freeze_fraction && ((target.head<2>() - ft.requested).norm() > 1e-4 ||
                                           std::fabs(t1 - ft.xy.touchdown_time()) > 1e-6)) {
-    // The planner or the MPC moved the touchdown: re-plan x-y from the current reference (no jump).
-    ft.target = target;
-    ft.xy.Retarget(target.head<2>(), t, t1);
+    // The planner or the MPC moved the touchdown: re-plan x-y from the current reference (no jump), moving the end
+    // point by no more than the acceleration bound allows in the time left.
+    Eigen::Vector2d goal = target.head<2>();
+    ft.requested = goal;
+    ++stats_.retargets;
+    if (cfg_.retarget_accel_mps2 > 0.0) {
+      const double left = std::max(t1 - t, 0.0);
+      const double reach = cfg_.retarget_accel_mps2 * left * left * (std::sqrt(3.0) / 10.0);
+      const Eigen::Vector2d d = goal - ft.xy.target();
+      const double n = d.norm();
+      if (n > reach) {
+        goal = ft.xy.target() + d * (reach / n);
+        ++stats_.retargets_cut;
+        stats_.cut_max_m = std::max(stats_.cut_max_m, n - reach);
+      }
+    }
+    ft.target.head<2>() = goal;
+    ft.target.z() = target.z();
+    ft.xy.Retarget(goal, t, t1);
   }
   const wbc::SwingPoint sp = wbc::EvalSwing(ft.liftoff, ft.target, t0, t1, cfg_.height_m, cfg_.sink_m, t);
   Eigen::Vector2d pxy, vxy, axy;

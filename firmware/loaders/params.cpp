@@ -255,6 +255,9 @@ void ApplyParamsYaml(const std::string& yaml, const std::string& origin, Control
   if (auto g = top.OptionalMap("gait")) {
     p->swing_height_m = g->Double("swing_height_m", 0.0, 0.3, "m", p->swing_height_m);
     p->swing_sink_m = g->Double("swing_sink_m", 0.0, 0.05, "m", p->swing_sink_m);
+    p->swing_retarget_accel_mps2 =
+        g->Double("swing_retarget_accel_mps2", 0.0, 1000.0, "m/s^2", p->swing_retarget_accel_mps2);
+    p->swing_mpc_foothold_check = g->Bool("swing_mpc_foothold_check", p->swing_mpc_foothold_check);
     g->Finish();
   }
   top.Finish();

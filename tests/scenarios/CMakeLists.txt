@@ -36,6 +36,12 @@ add_test(NAME scenario_goal_wait_sim_test
           --args "--config ${CMAKE_CURRENT_SOURCE_DIR}/wait_on.yaml" --expect
           ${COMMON_EXPECT} goal_reached=true --max goal_error_m=0.05 --min wait.steps=1 detour.routes=1
           min_obstacle_clearance_m=0.1)
+# A crossing sphere changes the plan while the MPC fails: the swing feet ignore the re-published plan's footholds,
+# which were solved for the old targets; without that check this scene falls at 6.4 s.
+add_test(NAME scenario_stale_foothold_sim_test
+  COMMAND ${CHECK} ${SIM} ${OUT}/stale_foothold ${CMAKE_CURRENT_SOURCE_DIR}/stale_foothold.yaml --expect
+          ${COMMON_EXPECT} goal_reached=true --max goal_error_m=0.05 --min swing.mpc_footholds_ignored=1
+          min_obstacle_clearance_m=0.1)
 # A goal given up at its step limit ends standing with goal_unreachable (not a fall).
 add_test(NAME scenario_goal_unreachable_sim_test
   COMMAND ${CHECK} ${SIM} ${OUT}/goal_unreachable ${CMAKE_CURRENT_SOURCE_DIR}/goal_unreachable.yaml --expect
@@ -60,6 +66,7 @@ add_test(NAME scenario_determinism_sim_test
           --imu-noise)
 set_tests_properties(scenario_stand_sim_test scenario_walk_sim_test scenario_push_sim_test scenario_obstacle_sim_test
                      scenario_goal_turn_sim_test scenario_goal_obstacle_sim_test scenario_goal_wait_sim_test
+                     scenario_stale_foothold_sim_test
                      scenario_goal_redirect_sim_test
                      scenario_goal_unreachable_sim_test scenario_goal_turn_load_trust_sim_test
                      scenario_walk_800hz_sim_test scenario_determinism_sim_test

@@ -29,7 +29,8 @@ TEST(ParamsTest, OverridesApplyAndTheRestKeepsItsDefault) {
   ApplyParamsYaml("control: {rate_hz: 800}\nmpc: {max_iter_warm: 50, mu: 0.6}\n"
                   "planner: {rd_y_max_m: 0.35, whole_body: false}\nwbc: {com_kp: [10, 20, 30]}\n"
                   "estimator: {load_trust: true, trust_load_hi_n: 250}\n"
-                  "detour: {enabled: false, clearance_m: 0.7, merge_overlapping: true}\nwait: {enabled: true, max_steps: 4}\n",
+                  "detour: {enabled: false, clearance_m: 0.7, merge_overlapping: true}\nwait: {enabled: true, max_steps: 4}\n"
+                  "gait: {swing_retarget_accel_mps2: 35, swing_mpc_foothold_check: false}\n",
                   "p.yaml", &p);
   EXPECT_DOUBLE_EQ(p.rate_hz, 800.0);
   EXPECT_EQ(p.mpc.solver.max_iter_warm, 50);
@@ -51,6 +52,11 @@ TEST(ParamsTest, OverridesApplyAndTheRestKeepsItsDefault) {
   EXPECT_TRUE(p.wait_enabled);
   EXPECT_EQ(p.wait_max_steps, 4);
   EXPECT_DOUBLE_EQ(p.wait_near_m, def.wait_near_m);
+  EXPECT_DOUBLE_EQ(p.swing_retarget_accel_mps2, 35.0);
+  EXPECT_DOUBLE_EQ(def.swing_retarget_accel_mps2, 0.0);
+  EXPECT_DOUBLE_EQ(p.swing_height_m, def.swing_height_m);
+  EXPECT_TRUE(def.swing_mpc_foothold_check);
+  EXPECT_FALSE(p.swing_mpc_foothold_check);
   // Untouched fields of the same sections.
   EXPECT_DOUBLE_EQ(p.planner.rd_y_min_m, def.planner.rd_y_min_m);
   EXPECT_DOUBLE_EQ(p.planner.d_th_m, def.planner.d_th_m);
@@ -72,6 +78,9 @@ TEST(ParamsTest, BadInputNamesTheFieldAndTheAllowedRange) {
       << trust;
   const auto detour = ErrorOf("detour: {spacing_m: 0.01}\n");
   EXPECT_NE(detour.find("detour.spacing_m = 0.01 is out of range [0.05, 1] m"), std::string::npos) << detour;
+  const auto swing = ErrorOf("gait: {swing_retarget_accel_mps2: -1}\n");
+  EXPECT_NE(swing.find("gait.swing_retarget_accel_mps2 = -1 is out of range [0, 1000] m/s^2"), std::string::npos)
+      << swing;
   const auto type = ErrorOf("mpc: {max_iter_warm: many}\n");
   EXPECT_NE(type.find("mpc.max_iter_warm must be an integer in [1, 100]"), std::string::npos) << type;
   const auto section = ErrorOf("mcp: {mu: 0.5}\n");
