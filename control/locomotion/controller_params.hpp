@@ -53,7 +53,7 @@ struct ControllerParams {
   /// moves (faster than detour.max_speed_mps), the footsteps after the next touchdown are steps in place until every
   /// such obstacle has stopped, at most wait_max_steps in a row; then the walk goes on (around a standing obstacle
   /// by the detour).
-  bool wait_enabled = false;  // off: seed 1 98 with it against 99 without (README)
+  bool wait_enabled = true;  // on: seed 1 99 with 0 falls against 99 with 1 (README)
   int wait_max_steps = 8;
   double wait_near_m = 2.5;
 };

@@ -29,15 +29,14 @@ add_test(NAME scenario_goal_obstacle_sim_test
   COMMAND ${CHECK} ${SIM} ${OUT}/goal_obstacle ${CMAKE_CURRENT_SOURCE_DIR}/goal_obstacle.yaml --expect
           ${COMMON_EXPECT} goal_reached=true --max goal_error_m=0.05 detour.side_switches=0
           --min min_obstacle_clearance_m=0.3 detour.routes=1)
-# A slow sphere crosses the way and stops on it: with the (optional) wait, steps in place while it moves, then the
-# detour; without the wait (the default) this scene falls at 11.2 s.
+# A slow sphere crosses the way and stops on it: the wait steps in place while it moves, then the detour; without
+# the wait (wait_off.yaml) this scene falls at 11.3 s.
 add_test(NAME scenario_goal_wait_sim_test
-  COMMAND ${CHECK} ${SIM} ${OUT}/goal_wait ${CMAKE_CURRENT_SOURCE_DIR}/goal_wait.yaml
-          --args "--config ${CMAKE_CURRENT_SOURCE_DIR}/wait_on.yaml" --expect
+  COMMAND ${CHECK} ${SIM} ${OUT}/goal_wait ${CMAKE_CURRENT_SOURCE_DIR}/goal_wait.yaml --expect
           ${COMMON_EXPECT} goal_reached=true --max goal_error_m=0.05 --min wait.steps=1 detour.routes=1
           min_obstacle_clearance_m=0.1)
 # A crossing sphere changes the plan while the MPC fails: the swing feet ignore the re-published plan's footholds,
-# which were solved for the old targets; without that check this scene falls at 6.4 s.
+# which were solved for the old targets; without that check this scene falls at 6.1 s.
 add_test(NAME scenario_stale_foothold_sim_test
   COMMAND ${CHECK} ${SIM} ${OUT}/stale_foothold ${CMAKE_CURRENT_SOURCE_DIR}/stale_foothold.yaml --expect
           ${COMMON_EXPECT} goal_reached=true --max goal_error_m=0.05 --min swing.mpc_footholds_ignored=1

@@ -1,7 +1,8 @@
 # Goal form of walk with a sphere that crosses in front of the robot and stops on its way (obstacle campaign seed 2
 # run 47's scene, rounded). When the planner's plan changes under it, the MPC fails a solve and re-publishes its
 # previous plan, whose footholds were solved for the old targets: the swing feet must keep to the planner's new
-# targets (gait.swing_mpc_foothold_check). With the check off (the former rule) this scene falls at 6.4 s.
+# targets (gait.swing_mpc_foothold_check). With the check off (the former rule) this scene falls at 6.1 s
+# (6.4 s with the wait off as well).
 name: stale_foothold
 duration_s: 30
 walk: {goal: [3.2, 0.0, 0.0], step_time_s: 0.75, start_s: 1.0, max_step_length_m: 0.2}

@@ -29,7 +29,7 @@ TEST(ParamsTest, OverridesApplyAndTheRestKeepsItsDefault) {
   ApplyParamsYaml("control: {rate_hz: 800}\nmpc: {max_iter_warm: 50, mu: 0.6}\n"
                   "planner: {rd_y_max_m: 0.35, whole_body: false}\nwbc: {com_kp: [10, 20, 30]}\n"
                   "estimator: {load_trust: true, trust_load_hi_n: 250}\n"
-                  "detour: {enabled: false, clearance_m: 0.7, merge_overlapping: true}\nwait: {enabled: true, max_steps: 4}\n"
+                  "detour: {enabled: false, clearance_m: 0.7, merge_overlapping: true}\nwait: {enabled: false, max_steps: 4}\n"
                   "gait: {swing_retarget_accel_mps2: 35, swing_mpc_foothold_check: false}\n",
                   "p.yaml", &p);
   EXPECT_DOUBLE_EQ(p.rate_hz, 800.0);
@@ -48,8 +48,8 @@ TEST(ParamsTest, OverridesApplyAndTheRestKeepsItsDefault) {
   EXPECT_TRUE(p.detour.merge_overlapping);
   EXPECT_FALSE(def.detour.merge_overlapping);
   EXPECT_DOUBLE_EQ(p.detour.switch_gain_m, def.detour.switch_gain_m);
-  EXPECT_FALSE(def.wait_enabled);
-  EXPECT_TRUE(p.wait_enabled);
+  EXPECT_TRUE(def.wait_enabled);
+  EXPECT_FALSE(p.wait_enabled);
   EXPECT_EQ(p.wait_max_steps, 4);
   EXPECT_DOUBLE_EQ(p.wait_near_m, def.wait_near_m);
   EXPECT_DOUBLE_EQ(p.swing_retarget_accel_mps2, 35.0);

@@ -1,2 +1,0 @@
-# The step-in-place wait (off by default; README "Obstacle campaign").
-wait: {enabled: true}
