@@ -48,7 +48,8 @@ struct FootTarget {
 
 /// Per-foot swing state across ticks. A foot in stance holds its measured sole; at liftoff its swing starts from the
 /// measured sole toward the touchdown target: the planner's next contact of the foot, moved in x-y to the MPC's
-/// foothold when the MPC plan covers the touchdown (its x-y tracking is deliberately light, paper Sec. IV-A.2). While
+/// foothold when the MPC plan covers the touchdown (its x-y tracking is deliberately light, paper Sec. IV-A.2) and
+/// that foothold lies within `mpc_foothold_tolerance_m` of the planner's contact. While
 /// less than `freeze_fraction` of the swing has passed, a moved target or touchdown time re-plans the x-y path from
 /// the current reference (SwingPathXY: continuous position, velocity, acceleration), by at most what
 /// `retarget_accel_mps2` allows in the time left; after it the target holds.
