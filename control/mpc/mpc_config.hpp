@@ -23,9 +23,15 @@ struct MpcWeights {
   double ang_vel = 2.0;       ///< Lambda_omega, eq. 16 [s^2/rad^2]
   // --- beyond the paper (control/mpc/FORMULATION.md says why) ---
   double ray_reg = 1.0e-4;     ///< on the null-space weight n . lambda of each point's 4 rays (no force effect) [1/N^2]
-  double orientation = 2.0e2;  ///< quaternion toward upright with the plan's heading [-]
+  /// Quaternion (x, y, z, w) toward upright with the plan's heading, q_ref = (0, 0, sin(yaw/2), cos(yaw/2)): the
+  /// heading components z, w take `orientation`, the tilt components x, y (roll and pitch to first order) `tilt`.
+  double orientation = 2.0e2;  ///< on (q_z - q_ref,z)^2 + (q_w - q_ref,w)^2 [-]
+  double tilt = 2.0e2;         ///< on q_x^2 + q_y^2 [-]
   double com_xy = 5.0;         ///< weak CoM x-y reference: mid-point of the feet references [1/m^2]
 };
+
+/// The weight of quaternion component c (x, y, z, w) in the orientation term. @rt safe
+inline double QuatWeight(const MpcWeights& w, int c) noexcept { return c < 2 ? w.tilt : w.orientation; }
 
 /// Ipopt options and the receding-horizon policy.
 struct MpcSolverOptions {

@@ -194,7 +194,12 @@ void ApplyParamsYaml(const std::string& yaml, const std::string& origin, Control
     p->mpc.weights.foot_xy = m->Double("w_foot_xy", 0.0, 1e6, "", p->mpc.weights.foot_xy);
     p->mpc.weights.foot_z = m->Double("w_foot_z", 0.0, 1e6, "", p->mpc.weights.foot_z);
     p->mpc.weights.com_height = m->Double("w_com_height", 0.0, 1e7, "", p->mpc.weights.com_height);
+    p->mpc.weights.orientation = m->Double("w_orientation", 0.0, 1e7, "", p->mpc.weights.orientation);
+    p->mpc.weights.tilt = m->Double("w_tilt", 0.0, 1e7, "", p->mpc.weights.tilt);
+    p->mpc.weights.ang_vel = m->Double("w_ang_vel", 0.0, 1e7, "", p->mpc.weights.ang_vel);
     p->mpc.solver.max_iter_warm = m->Int("max_iter_warm", 1, 100, p->mpc.solver.max_iter_warm);
+    p->mpc.solver.cold_start_after_failures =
+        m->Int("cold_start_after_failures", 1, 100, p->mpc.solver.cold_start_after_failures);
     p->mpc.foothold_box_m = m->Double("foothold_box_m", -1.0, 2.0, "m", p->mpc.foothold_box_m);
     p->mpc.foothold_box_min_m = m->Double("foothold_box_min_m", 0.0, 2.0, "m", p->mpc.foothold_box_min_m);
     p->mpc.foothold_reach_mps = m->Double("foothold_reach_mps", 0.0, 10.0, "m/s", p->mpc.foothold_reach_mps);

@@ -165,6 +165,8 @@ int main(int argc, char** argv) {
       cfg.weights.force = next();
     else if (s == "--w-orient")
       cfg.weights.orientation = next();
+    else if (s == "--w-tilt")
+      cfg.weights.tilt = next();
     else if (s == "--w-comxy")
       cfg.weights.com_xy = next();
     else if (s == "--w-footxy")

@@ -36,6 +36,7 @@ Point MakePoint(P* prob, unsigned seed, double t0) {
   MpcConfig cfg = test::DeterministicConfig();
   cfg.inertia_B << 3.6, 0.1, -0.2, 0.1, 3.3, 0.05, -0.2, 0.05, 0.75;  // full inertia exercises all terms
   cfg.weights.orientation = 3.0;
+  cfg.weights.tilt = 7.0;  // differs from orientation: the derivatives must weight each component by its own
   cfg.weights.com_xy = 2.0;
   prob->Init(cfg);
   core::ContactPlan plan = test::MakeWalkPlan(6);
