@@ -733,11 +733,14 @@ core::Status Controller::Walk(const TickInput& in, core::JointCommandSet* cmd) n
         walk_plan_unsafe_ = !reply.result.safe;
         const std::uint32_t seq = planned_.seq + 1;
         planned_ = reply.plan;
-        // Feet that touched down since the request keep their measured foothold (CommitFoothold).
+        // Feet that touched down since the request keep their measured foothold (CommitFoothold). A contact landing
+        // at this very tick is not committed yet (FillReference does it below): it keeps the reply's position, the
+        // swing's target, rather than the nominal sequence's, which the planner may have moved far from.
         for (int k = 0; k < planned_.count && k < nominal_.count; ++k) {
           core::Contact& c = planned_.contact[static_cast<std::size_t>(k)];
           const core::Contact& n = nominal_.contact[static_cast<std::size_t>(k)];
-          if (c.foot == n.foot && c.t_touchdown <= t + 1e-9) c.p_WS.head<2>() = n.p_WS.head<2>();
+          const bool landing_now = t < c.t_liftoff && !swing_.was_stance(c.foot);
+          if (c.foot == n.foot && c.t_touchdown <= t + 1e-9 && !landing_now) c.p_WS.head<2>() = n.p_WS.head<2>();
         }
         planned_.seq = seq;
       }

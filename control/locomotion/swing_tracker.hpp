@@ -70,6 +70,9 @@ class SwingTracker {
                     const core::Vec3& p_now) noexcept;
 
   const SwingStats& stats() const noexcept { return stats_; }
+  /// Whether `foot` stood at the previous Update (false during a swing, and at the tick it lands until Update runs).
+  /// @rt safe
+  bool was_stance(int foot) const noexcept { return feet_[static_cast<std::size_t>(foot)].prev_stance; }
 
  private:
   struct Foot {

@@ -144,5 +144,23 @@ TEST(SwingTrackerTest, TheMpcFootholdIsUsedOnlyNearThePlannersTarget) {
   EXPECT_LT((unchecked.landed - Eigen::Vector2d(-0.1, 0.1)).norm(), 1e-3);
 }
 
+TEST(SwingTracker, WasStanceIsFalseUntilTheLandingTickIsTracked) {
+  // The controller keeps a contact landing at this tick (not yet committed) at its planned position: it asks
+  // was_stance before the tick's Update.
+  SwingTracker tracker;
+  tracker.Init(SwingConfig{});
+  const core::ContactPlan plan = Plan(core::Vec3(0.3, 0.1, 0.0));
+  const core::Vec3 sole(0.0, 0.1, 0.0);
+  EXPECT_TRUE(tracker.was_stance(core::kLeft));  // before any Update: standing
+  EXPECT_TRUE(tracker.Update(core::kLeft, 0.5, plan, nullptr, sole).stance);
+  EXPECT_TRUE(tracker.was_stance(core::kLeft));
+  EXPECT_FALSE(tracker.Update(core::kLeft, 1.2, plan, nullptr, sole).stance);
+  EXPECT_FALSE(tracker.was_stance(core::kLeft));  // swinging; at the landing tick, before its Update, still false
+  const FootTarget landed = tracker.Update(core::kLeft, kTouchdown, plan, nullptr, sole);
+  EXPECT_TRUE(landed.touched_down);
+  EXPECT_TRUE(tracker.was_stance(core::kLeft));
+  EXPECT_TRUE(tracker.was_stance(core::kRight));  // never updated: standing
+}
+
 }  // namespace
 }  // namespace strider::locomotion
