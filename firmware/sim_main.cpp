@@ -591,6 +591,8 @@ int Main(int argc, char** argv) {
   j.Number("advance_max_s", controller.telemetry().capture_advance_max_s);
   j.Integer("lateral_margin_moves", static_cast<long long>(controller.telemetry().capture_lateral));
   j.Number("lateral_margin_max_m", controller.telemetry().capture_lateral_max_m);
+  j.Integer("viability_moves", static_cast<long long>(controller.telemetry().capture_viability));
+  j.Number("viability_max_m", controller.telemetry().capture_viability_max_m);
   j.EndObject();
   // Goal walks: touchdowns whose footsteps went around a standing obstacle, and the route's side changes.
   j.BeginObject("detour");

@@ -5,7 +5,9 @@
 // footholds after j already moved by a_j: e_{j+1} = a_j + (e_j - a_j) * exp(omega * T_j).
 #include "control/footstep/capture_step.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace strider::footstep {
 
@@ -137,6 +139,109 @@ CaptureResult AdjustForCapture(const CaptureParams& p, double t, const Eigen::Ve
   const std::uint32_t seq = plan->seq;
   *plan = best;
   plan->seq = seq + 1;
+  return out;
+}
+
+namespace {
+
+// The contact of `foot` standing at t (-1: none).
+int StandingContact(const core::ContactPlan& plan, std::uint8_t foot, double t) noexcept {
+  for (int j = 0; j < plan.count; ++j) {
+    const core::Contact& c = plan.contact[static_cast<std::size_t>(j)];
+    if (c.foot == foot && c.t_touchdown <= t + kEps && t < c.t_liftoff) return j;
+  }
+  return -1;
+}
+
+// Sole frame of contact c: x along its heading, y away from the other foot (outward).
+Eigen::Matrix2d SoleAxes(const core::Contact& c) noexcept {
+  const double cy = std::cos(c.yaw), sy = std::sin(c.yaw), side = c.foot == core::kLeft ? 1.0 : -1.0;
+  Eigen::Matrix2d R;
+  R << cy, -side * sy, sy, side * cy;  // columns: forward, outward
+  return R;
+}
+
+// The pendulum on a support centred at `ps` with axes R for tau seconds, the centre of pressure within the cop range of
+// that centre chosen (per axis) so that the DCM ends nearest `target` (a point of W).
+Eigen::Vector2d BestDcm(const CaptureParams& p, const Eigen::Vector2d& ps, const Eigen::Matrix2d& R,
+                        const Eigen::Vector2d& xi, double tau, const Eigen::Vector2d& target) noexcept {
+  const double g = std::exp(p.omega * std::max(tau, 0.0));
+  const Eigen::Vector2d passive = R.transpose() * ((xi - ps) * g);  // CoP at the centre
+  const Eigen::Vector2d want = R.transpose() * (target - ps);
+  // The CoP at u moves the end DCM by -u (g - 1): reachable end points passive - u (g - 1), |u_i| <= cop_i.
+  const Eigen::Vector2d span = Eigen::Vector2d(p.cop_x_m, p.cop_y_m) * (g - 1.0);
+  Eigen::Vector2d best;
+  for (int i = 0; i < 2; ++i) best[i] = std::clamp(want[i], passive[i] - span[i], passive[i] + span[i]);
+  return ps + R * best;
+}
+
+// Double stance on soles a and b until the liftoff of a: the centre of pressure anywhere on the segment between the
+// soles (sampled) within the cop range; the DCM ends nearest `target`.
+Eigen::Vector2d BestDcmDouble(const CaptureParams& p, const core::Contact& a, const core::Contact& b,
+                              const Eigen::Vector2d& xi, double tau, const Eigen::Vector2d& target) noexcept {
+  constexpr int kSamples = 8;
+  const Eigen::Matrix2d R = SoleAxes(b);
+  Eigen::Vector2d best = xi;
+  double best_d = std::numeric_limits<double>::infinity();
+  for (int k = 0; k <= kSamples; ++k) {
+    const double s = static_cast<double>(k) / kSamples;
+    const Eigen::Vector2d c = (1.0 - s) * a.p_WS.head<2>() + s * b.p_WS.head<2>();
+    const Eigen::Vector2d e = BestDcm(p, c, R, xi, tau, target);
+    const double d = (e - target).squaredNorm();
+    if (d < best_d) {
+      best_d = d;
+      best = e;
+    }
+  }
+  return best;
+}
+
+}  // namespace
+
+ViabilityResult AdjustForViability(const CaptureParams& p, double t, const Eigen::Vector2d& xi,
+                                   core::ContactPlan* plan) noexcept {
+  ViabilityResult out;
+  if (plan == nullptr || !p.viability || !xi.allFinite() || !std::isfinite(t) || !(p.omega > 0.0)) return out;
+  int j = NextTouchdown(t, *plan);
+  if (j < 1) return out;
+  // The sole carrying the robot until contact j lands: the other foot's standing contact.
+  const std::uint8_t swing_foot = plan->contact[static_cast<std::size_t>(j)].foot;
+  const int s0 = StandingContact(*plan, swing_foot == core::kLeft ? core::kRight : core::kLeft, t);
+  if (s0 < 0) return out;
+  const core::Contact* stance = &plan->contact[static_cast<std::size_t>(s0)];
+  double t_from = t;
+  Eigen::Vector2d dcm = xi;
+  const int f0 = StandingContact(*plan, swing_foot, t);
+  if (f0 >= 0) {
+    // Double stance: until the swing foot lifts off, the centre of pressure may lie anywhere between the soles.
+    const core::Contact& a = plan->contact[static_cast<std::size_t>(f0)];
+    if (!std::isfinite(a.t_liftoff)) return out;
+    dcm = BestDcmDouble(p, a, *stance, dcm, a.t_liftoff - t, stance->p_WS.head<2>());
+    t_from = a.t_liftoff;
+  }
+  // A swing this close to touchdown lands as planned; the pendulum's prediction through it and the double stance
+  // after it is too weak to act on (it lies outside the box in the undisturbed walk).
+  if (plan->contact[static_cast<std::size_t>(j)].t_touchdown - t < p.min_lead_s) return out;
+  core::Contact& c = plan->contact[static_cast<std::size_t>(j)];
+  if (c.t_touchdown <= t_from) return out;
+  const Eigen::Vector2d pc = c.p_WS.head<2>();
+  const Eigen::Vector2d at =
+      BestDcm(p, stance->p_WS.head<2>(), SoleAxes(*stance), dcm, c.t_touchdown - t_from, pc);
+  const Eigen::Matrix2d R = SoleAxes(c);
+  const Eigen::Vector2d d = R.transpose() * (at - pc);  // forward, outward
+  const Eigen::Vector2d lo(-p.viability_back_m, -p.viability_inside_m), hi(p.viability_front_m, p.viability_outside_m);
+  const Eigen::Vector2d inside = d.cwiseMax(lo).cwiseMin(hi);
+  if ((inside - d).squaredNorm() <= 0.0) return out;
+  // The sole moves so that `at` is on the box edge: pc + R (d - inside).
+  c.p_WS.head<2>() = pc + R * (d - inside);
+  const double yaw = c.yaw;
+  (void)ClampToReach(p.reach, plan->contact[static_cast<std::size_t>(j - 1)], &c);
+  c.yaw = yaw;
+  out.shift = c.p_WS.head<2>() - pc;
+  if (out.shift.squaredNorm() <= 0.0) return out;
+  out.contact = j;
+  for (int k = j + 1; k < plan->count; ++k) plan->contact[static_cast<std::size_t>(k)].p_WS.head<2>() += out.shift;
+  ++plan->seq;
   return out;
 }
 

@@ -43,7 +43,42 @@ struct CaptureParams {
   double lateral_trigger_m = 0.06;  ///< a foothold moves when the predicted DCM is further out than this [m]
   double lateral_margin_m = 0.02;  ///< ... to this far outside the predicted DCM [m]
   double lateral_horizon_s = 0.5;  ///< only touchdowns this close (the plan's prediction further out is weak) [s]
+  // ---- DCM viability (also with obstacles around, where the planner owns the footholds and the rule above is off):
+  // the DCM the next swing foot meets at its touchdown, predicted by the pendulum from the measured DCM (a double
+  // stance: the centre of pressure anywhere between the soles until the liftoff; then on the stance sole, within
+  // cop_x_m / cop_y_m of its centre, each chosen to bring the DCM nearest the landing sole), must lie in a box
+  // around the landing sole. Walking past obstacles unpushed (obstacles_wide_tune, successful runs, 3 000
+  // touchdowns) the measured DCM at touchdown lies 0.074 m behind to 0.028 m ahead of the landing sole and 0.102 m
+  // inside to 0.019 m outside it (0.1 / 99.9 %); the pendulum's prediction is looser across the sole than along it
+  // (the undisturbed walk's first steps leave a box 0.15 m inside), so the lateral bounds are wide. A foothold
+  // whose best-case DCM lies outside moves (with every contact after it) until that DCM is on the box's edge,
+  // within `reach` of the contact before it.
+  bool viability = true;
+  /// Also on the open floor (no obstacles: the capture-footholds rule above acts there). Off: measured on, the push
+  /// map rose from 45 to 50 cells >= 8 N s, but the goal walk 4 m behind the robot ended 0.057 m from its goal (README).
+  bool viability_open_floor = false;
+  double viability_back_m = 0.10;     ///< the DCM may be this far behind the landing sole's centre [m]
+  double viability_front_m = 0.06;    ///< ... this far ahead [m]
+  double viability_inside_m = 0.30;   ///< ... this far toward the other foot [m]
+  double viability_outside_m = 0.15;  ///< ... this far away from it [m]
+  double cop_x_m = 0.08;              ///< centre-of-pressure range along the stance sole (its line-contact points) [m]
+  double cop_y_m = 0.05;              ///< ... across it (half the sole's width) [m]
 };
+
+/// Result of AdjustForViability.
+struct ViabilityResult {
+  int contact = -1;                                 ///< the contact moved (-1: none)
+  Eigen::Vector2d shift = Eigen::Vector2d::Zero();  ///< its shift (the contacts after it moved by the same) [m]
+};
+
+/// DCM viability: when the next contact of `plan` to touch down lands after t + min_lead_s, predicts the DCM at its
+/// touchdown from `xi` (measured, x-y, W) by the pendulum: in double stance the centre of pressure anywhere between
+/// the soles until the swing foot lifts off, then on the stance sole within cop_x_m / cop_y_m of its centre, each
+/// chosen to bring the DCM nearest the landing sole. When even that prediction lies outside the landing sole's
+/// viability box, the foothold and every contact after it move so that it lies on the box's edge, clamped into
+/// `reach` of the contact before (the heading is kept). plan->seq is bumped when anything moved. @rt safe
+ViabilityResult AdjustForViability(const CaptureParams& p, double t, const Eigen::Vector2d& xi,
+                                   core::ContactPlan* plan) noexcept;
 
 /// The DCM (x-y, W) an MPC plan predicts at the touchdown of contact `contact` of the contact plan.
 struct PredictedDcm {

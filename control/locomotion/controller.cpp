@@ -581,6 +581,16 @@ void Controller::AdjustForCapture(double t) noexcept {
   planned_ = nominal_;  // no obstacles: planned_ mirrors nominal_
 }
 
+bool Controller::ApplyViability(double t) noexcept {
+  if (!p_.capture.viability || !walking_ || walk_status_.phase == WalkPhase::kIdle) return false;
+  if (!planner_in_force_ && !p_.capture.viability_open_floor) return false;
+  const Eigen::Vector2d xi = data_.com_position().head<2>() + data_.com_velocity().head<2>() / p_.capture.omega;
+  const footstep::ViabilityResult r = footstep::AdjustForViability(p_.capture, t, xi, &planned_);
+  if (r.contact < 0) return false;
+  tel_.capture_viability_max_m = std::max(tel_.capture_viability_max_m, r.shift.norm());
+  return true;
+}
+
 mpc::SrbdState Controller::SnapshotState(double t) noexcept {
   mpc::SrbdState s;
   s.t = t;
@@ -748,12 +758,16 @@ core::Status Controller::Walk(const TickInput& in, core::JointCommandSet* cmd) n
   } else if (planned_.seq != nominal_.seq) {
     planned_ = nominal_;
   }
+  bool viable_moved = ApplyViability(t);
   // MPC snapshot on the node grid.
   if (t + 1e-9 >= next_mpc_t_) {
     // Push recovery on the open floor only: with obstacles around, the footstep planner owns the footholds (its warm
     // start and frozen contacts are keyed to the nominal sequence, which a shift would void).
-    if (p_.capture_enabled && walking_ && have_ref_xi_ && !planner_in_force_ && walk_status_.phase != WalkPhase::kIdle)
+    if (p_.capture_enabled && walking_ && have_ref_xi_ && !planner_in_force_ && walk_status_.phase != WalkPhase::kIdle) {
       AdjustForCapture(t);
+      if (planned_.seq == nominal_.seq) viable_moved = ApplyViability(t);  // re-mirrored from the adjusted nominal_
+    }
+    if (viable_moved) ++tel_.capture_viability;
     mpc::MpcInput input;
     input.state = SnapshotState(t);
     input.plan = planned_;

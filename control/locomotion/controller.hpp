@@ -81,6 +81,8 @@ struct Telemetry {
   double capture_advance_max_s = 0.0;     ///< largest touchdown advance so far [s]
   std::uint32_t capture_lateral = 0;      ///< snapshots at which the lateral DCM margin moved a foothold out
   double capture_lateral_max_m = 0.0;     ///< its largest shift [m]
+  std::uint32_t capture_viability = 0;    ///< MPC snapshots whose plan had a foothold moved for DCM viability
+  double capture_viability_max_m = 0.0;   ///< its largest shift [m]
 };
 
 class Controller {
@@ -159,6 +161,10 @@ class Controller {
   void StopAtNextTouchdown(double t) noexcept;
   /// Push recovery: moves the next footholds by the DCM error against the MPC's reference (capture_step.hpp).
   void AdjustForCapture(double t) noexcept;
+  /// DCM viability (capture_step.hpp AdjustForViability) on planned_ while the footstep planner is in force (and on
+  /// the open floor with capture.viability_open_floor); true when a foothold moved. Re-derived from planned_ at every
+  /// tick, so a planner reply cannot undo it.
+  bool ApplyViability(double t) noexcept;
 
   ControllerParams p_;
   MpcClient* mpc_ = nullptr;

@@ -240,6 +240,14 @@ void ApplyParamsYaml(const std::string& yaml, const std::string& origin, Control
     p->capture.lateral_trigger_m = c->Double("lateral_trigger_m", -0.1, 0.3, "m", p->capture.lateral_trigger_m);
     p->capture.lateral_margin_m = c->Double("lateral_margin_m", -0.1, 0.3, "m", p->capture.lateral_margin_m);
     p->capture.lateral_horizon_s = c->Double("lateral_horizon_s", 0.1, 1.5, "s", p->capture.lateral_horizon_s);
+    p->capture.viability = c->Bool("viability", p->capture.viability);
+    p->capture.viability_open_floor = c->Bool("viability_open_floor", p->capture.viability_open_floor);
+    p->capture.viability_back_m = c->Double("viability_back_m", 0.0, 0.5, "m", p->capture.viability_back_m);
+    p->capture.viability_front_m = c->Double("viability_front_m", 0.0, 0.5, "m", p->capture.viability_front_m);
+    p->capture.viability_inside_m = c->Double("viability_inside_m", 0.0, 0.5, "m", p->capture.viability_inside_m);
+    p->capture.viability_outside_m = c->Double("viability_outside_m", 0.0, 0.5, "m", p->capture.viability_outside_m);
+    p->capture.cop_x_m = c->Double("cop_x_m", 0.0, 0.15, "m", p->capture.cop_x_m);
+    p->capture.cop_y_m = c->Double("cop_y_m", 0.0, 0.1, "m", p->capture.cop_y_m);
     c->Finish();
   }
   if (auto d = top.OptionalMap("detour")) {  // goal walks: the way around a standing obstacle

@@ -41,6 +41,12 @@ add_test(NAME scenario_stale_foothold_sim_test
   COMMAND ${CHECK} ${SIM} ${OUT}/stale_foothold ${CMAKE_CURRENT_SOURCE_DIR}/stale_foothold.yaml --expect
           ${COMMON_EXPECT} goal_reached=true --max goal_error_m=0.05 --min swing.mpc_footholds_ignored=1
           min_obstacle_clearance_m=0.1)
+# A fast sphere makes the planner retreat while the CoM still moves forward: the next foothold follows the DCM
+# (capture.viability); with the rule off (viability_off.yaml) this scene falls at 4.5 s, before any contact.
+add_test(NAME scenario_dcm_viability_sim_test
+  COMMAND ${CHECK} ${SIM} ${OUT}/dcm_viability ${CMAKE_CURRENT_SOURCE_DIR}/dcm_viability.yaml --expect
+          ${COMMON_EXPECT} goal_reached=true --max goal_error_m=0.05 --min capture.viability_moves=1
+          min_obstacle_clearance_m=0.1)
 # A goal given up at its step limit ends standing with goal_unreachable (not a fall).
 add_test(NAME scenario_goal_unreachable_sim_test
   COMMAND ${CHECK} ${SIM} ${OUT}/goal_unreachable ${CMAKE_CURRENT_SOURCE_DIR}/goal_unreachable.yaml --expect
@@ -65,7 +71,7 @@ add_test(NAME scenario_determinism_sim_test
           --imu-noise)
 set_tests_properties(scenario_stand_sim_test scenario_walk_sim_test scenario_push_sim_test scenario_obstacle_sim_test
                      scenario_goal_turn_sim_test scenario_goal_obstacle_sim_test scenario_goal_wait_sim_test
-                     scenario_stale_foothold_sim_test
+                     scenario_stale_foothold_sim_test scenario_dcm_viability_sim_test
                      scenario_goal_redirect_sim_test
                      scenario_goal_unreachable_sim_test scenario_goal_turn_load_trust_sim_test
                      scenario_walk_800hz_sim_test scenario_determinism_sim_test

@@ -3,7 +3,10 @@
 // grown to its touchdown, every moved foothold stays inside the recovery reach (no leg crossing), what one step
 // cannot take goes to the next, and the linear-inverted-pendulum prediction matches a numerical integration. Step
 // timing: an error the reach cannot take brings the touchdowns earlier by whole MPC nodes, within the swing and
-// double-stance bounds, leaving less error; an error the footholds absorb leaves the timing alone.
+// double-stance bounds, leaving less error; an error the footholds absorb leaves the timing alone. DCM viability:
+// a walking DCM moves nothing; one falling behind pulls the next foothold back until its best-case DCM (checked
+// against a numerical integration of the pendulum) is on the box edge, within the reach; a double stance counts both
+// soles; a swing about to land, the option off and bad input move nothing.
 #include "control/footstep/capture_step.hpp"
 
 #include <gtest/gtest.h>
@@ -224,6 +227,101 @@ TEST(CaptureStep, BadInputChangesNothing) {
   EXPECT_EQ(AdjustForCapture(p, std::nan(""), Eigen::Vector2d(0.1, 0.0), &plan).adjusted, 0);
   EXPECT_EQ(AdjustForCapture(p, 100.0, Eigen::Vector2d(0.1, 0.0), &plan).adjusted, 0) << "after the walk";
   EXPECT_EQ(plan.seq, before.seq);
+}
+
+// ---- DCM viability. Walk(): contact 2 (left, (0.2, 0.1)) lands at 1.75 and stands until 2.65; contact 3 (right,
+// (0.4, -0.1)) lands at 2.5; the right foot's stance contact 1 lifts off at 1.9.
+CaptureParams Viable() {
+  CaptureParams p;
+  p.viability = true;
+  return p;
+}
+
+// The DCM after tau seconds of xi_dot = omega (xi - u), integrated numerically.
+Eigen::Vector2d Integrate(double omega, Eigen::Vector2d xi, const Eigen::Vector2d& u, double tau) {
+  const double dt = 1e-5;
+  for (double s = 0.0; s < tau - 1e-12; s += dt) xi += omega * (xi - u) * dt;
+  return xi;
+}
+
+TEST(CaptureStep, ViabilityLeavesAWalkingDcmAlone) {
+  core::ContactPlan plan = Walk();
+  const core::ContactPlan before = plan;
+  const CaptureParams p = Viable();
+  // Single stance on contact 2 at t = 2.0: a DCM that the pendulum on the sole centre brings to 3 cm behind and 5 cm
+  // inside the right foot's landing point at 2.5, as in walking.
+  const Eigen::Vector2d ps(0.2, 0.1), at(0.37, -0.05);
+  const Eigen::Vector2d xi = ps + (at - ps) * std::exp(-p.omega * 0.5);
+  const ViabilityResult r = AdjustForViability(p, 2.0, xi, &plan);
+  EXPECT_EQ(r.contact, -1);
+  EXPECT_EQ(plan.seq, before.seq);
+  for (int j = 0; j < plan.count; ++j)
+    EXPECT_EQ(plan.contact[static_cast<std::size_t>(j)].p_WS, before.contact[static_cast<std::size_t>(j)].p_WS);
+}
+
+TEST(CaptureStep, ADcmFallingBehindPullsTheNextFootholdBackToTheBoxEdge) {
+  core::ContactPlan plan = Walk();
+  const core::ContactPlan before = plan;
+  const CaptureParams p = Viable();
+  const double t = 2.0, tau = 0.5;
+  const Eigen::Vector2d xi(0.15, 0.08);  // 5 cm behind the stance sole: the robot tips backward
+  const ViabilityResult r = AdjustForViability(p, t, xi, &plan);
+  ASSERT_EQ(r.contact, 3);
+  // Best case: the centre of pressure on the heel (it pushes the DCM forward, toward the landing foot) and across
+  // the sole as far toward the right foot as the range allows.
+  const Eigen::Vector2d u(0.2 - p.cop_x_m, 0.1 - p.cop_y_m);
+  const Eigen::Vector2d end = Integrate(p.omega, xi, u, tau);
+  EXPECT_NEAR(plan.contact[3].p_WS.x(), end.x() + p.viability_back_m, 1e-3);  // the DCM on the box's back edge
+  EXPECT_LT(plan.contact[3].p_WS.x(), before.contact[3].p_WS.x() - 0.02);  // 2.4 cm back
+  EXPECT_NEAR(r.shift.y(), 0.0, 1e-12);  // inside the lateral bounds
+  EXPECT_GT(plan.seq, before.seq);
+  for (int j = 4; j < plan.count; ++j) {  // the contacts after it move with it
+    const Eigen::Vector2d d = (plan.contact[static_cast<std::size_t>(j)].p_WS - before.contact[static_cast<std::size_t>(j)].p_WS).head<2>();
+    EXPECT_NEAR((d - r.shift).norm(), 0.0, 1e-12) << j;
+  }
+  for (int j = 0; j <= 2; ++j)  // contacts on the ground stay
+    EXPECT_EQ(plan.contact[static_cast<std::size_t>(j)].p_WS, before.contact[static_cast<std::size_t>(j)].p_WS);
+  // Asked again with the same state, the moved foothold is viable.
+  const core::ContactPlan moved = plan;
+  EXPECT_EQ(AdjustForViability(p, t, xi, &plan).contact, -1);
+  EXPECT_EQ(plan.contact[3].p_WS, moved.contact[3].p_WS);
+}
+
+TEST(CaptureStep, AViabilityMoveStaysInsideTheReach) {
+  core::ContactPlan plan = Walk();
+  const CaptureParams p = Viable();
+  const ViabilityResult r = AdjustForViability(p, 2.0, Eigen::Vector2d(0.0, 0.1), &plan);  // 20 cm behind
+  ASSERT_EQ(r.contact, 3);
+  EXPECT_NEAR(ReachViolation(p.reach, plan.contact[2], plan.contact[3]), 0.0, 1e-9);
+  EXPECT_NEAR(plan.contact[3].p_WS.x(), 0.2 + p.reach.x_min_m, 1e-9);  // the longest backward step
+  EXPECT_DOUBLE_EQ(plan.contact[3].yaw, 0.0);
+}
+
+TEST(CaptureStep, ViabilityInDoubleStanceUsesBothSoles) {
+  const CaptureParams p = Viable();
+  // t = 1.8: contact 2 (left) has landed, the right foot lifts off at 1.9 and lands at 2.5. A DCM between the feet
+  // can be brought over the left sole while both stand: nothing moves.
+  core::ContactPlan plan = Walk();
+  EXPECT_EQ(AdjustForViability(p, 1.8, Eigen::Vector2d(0.12, 0.0), &plan).contact, -1);
+  // Behind both soles, no centre of pressure between them holds it: the right foot steps back.
+  plan = Walk();
+  const ViabilityResult r = AdjustForViability(p, 1.8, Eigen::Vector2d(-0.06, 0.0), &plan);
+  ASSERT_EQ(r.contact, 3);
+  EXPECT_LT(r.shift.x(), -0.1);
+}
+
+TEST(CaptureStep, ViabilityIgnoresASwingAboutToLandAndBadInput) {
+  const CaptureParams p = Viable();
+  core::ContactPlan plan = Walk();
+  const core::ContactPlan before = plan;
+  EXPECT_EQ(AdjustForViability(p, 2.5 - 0.5 * p.min_lead_s, Eigen::Vector2d(0.0, 0.1), &plan).contact, -1);
+  EXPECT_EQ(AdjustForViability(p, 2.0, Eigen::Vector2d(NAN, 0.1), &plan).contact, -1);
+  CaptureParams off = p;
+  off.viability = false;
+  EXPECT_EQ(AdjustForViability(off, 2.0, Eigen::Vector2d(0.0, 0.1), &plan).contact, -1);
+  EXPECT_EQ(AdjustForViability(p, 2.0, Eigen::Vector2d(0.0, 0.1), nullptr).contact, -1);
+  EXPECT_EQ(plan.seq, before.seq);
+  EXPECT_EQ(plan.contact[3].p_WS, before.contact[3].p_WS);
 }
 
 }  // namespace

@@ -26,15 +26,19 @@ std::string ErrorOf(const std::string& yaml) {
 TEST(ParamsTest, OverridesApplyAndTheRestKeepsItsDefault) {
   const ControllerParams def = DefaultParams(test::Draco3());
   ControllerParams p = def;
-  ApplyParamsYaml("control: {rate_hz: 800}\nmpc: {max_iter_warm: 50, mu: 0.6}\n"
+  ApplyParamsYaml("control: {rate_hz: 800}\nmpc: {max_iter_warm: 50, mu: 0.6, w_tilt: 900, cold_start_after_failures: 2}\n"
                   "planner: {rd_y_max_m: 0.35, whole_body: false}\nwbc: {com_kp: [10, 20, 30]}\n"
                   "estimator: {load_trust: true, trust_load_hi_n: 250}\n"
                   "detour: {enabled: false, clearance_m: 0.7, merge_overlapping: true}\nwait: {enabled: false, max_steps: 4}\n"
-                  "gait: {swing_retarget_accel_mps2: 35, swing_mpc_foothold_check: false}\n",
+                  "gait: {swing_retarget_accel_mps2: 35, swing_mpc_foothold_check: false}\n"
+                  "capture: {viability: true, viability_open_floor: true, viability_back_m: 0.12, cop_y_m: 0.04}\n",
                   "p.yaml", &p);
   EXPECT_DOUBLE_EQ(p.rate_hz, 800.0);
   EXPECT_EQ(p.mpc.solver.max_iter_warm, 50);
   EXPECT_DOUBLE_EQ(p.mpc.mu, 0.6);
+  EXPECT_DOUBLE_EQ(p.mpc.weights.tilt, 900.0);
+  EXPECT_DOUBLE_EQ(p.mpc.weights.orientation, def.mpc.weights.orientation);  // the heading weight is its own key
+  EXPECT_EQ(p.mpc.solver.cold_start_after_failures, 2);
   EXPECT_DOUBLE_EQ(p.planner.rd_y_max_m, 0.35);
   EXPECT_FALSE(p.planner.whole_body);
   EXPECT_DOUBLE_EQ(p.wbc.com.kp.y(), 20.0);
@@ -57,6 +61,12 @@ TEST(ParamsTest, OverridesApplyAndTheRestKeepsItsDefault) {
   EXPECT_DOUBLE_EQ(p.swing_height_m, def.swing_height_m);
   EXPECT_TRUE(def.swing_mpc_foothold_check);
   EXPECT_FALSE(p.swing_mpc_foothold_check);
+  EXPECT_TRUE(p.capture.viability);
+  EXPECT_TRUE(p.capture.viability_open_floor);
+  EXPECT_FALSE(def.capture.viability_open_floor);
+  EXPECT_DOUBLE_EQ(p.capture.viability_back_m, 0.12);
+  EXPECT_DOUBLE_EQ(p.capture.cop_y_m, 0.04);
+  EXPECT_DOUBLE_EQ(p.capture.viability_front_m, def.capture.viability_front_m);
   // Untouched fields of the same sections.
   EXPECT_DOUBLE_EQ(p.planner.rd_y_min_m, def.planner.rd_y_min_m);
   EXPECT_DOUBLE_EQ(p.planner.d_th_m, def.planner.d_th_m);
@@ -83,6 +93,12 @@ TEST(ParamsTest, BadInputNamesTheFieldAndTheAllowedRange) {
       << swing;
   const auto type = ErrorOf("mpc: {max_iter_warm: many}\n");
   EXPECT_NE(type.find("mpc.max_iter_warm must be an integer in [1, 100]"), std::string::npos) << type;
+  const auto via = ErrorOf("capture: {cop_x_m: 0.2}\n");
+  EXPECT_NE(via.find("capture.cop_x_m = 0.2 is out of range [0, 0.15] m"), std::string::npos) << via;
+  const auto tilt = ErrorOf("mpc: {w_tilt: -1}\n");
+  EXPECT_NE(tilt.find("mpc.w_tilt = -1 is out of range [0, 1e+07]"), std::string::npos) << tilt;
+  const auto cold = ErrorOf("mpc: {cold_start_after_failures: 0}\n");
+  EXPECT_NE(cold.find("mpc.cold_start_after_failures"), std::string::npos) << cold;
   const auto section = ErrorOf("mcp: {mu: 0.5}\n");
   EXPECT_NE(section.find("mcp: unknown key"), std::string::npos) << section;
   EXPECT_THROW(
