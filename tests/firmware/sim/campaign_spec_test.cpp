@@ -114,5 +114,18 @@ TEST(CampaignFilesTest, HeldOutAndReferenceCampaignsAreObstaclesYamlWithAnotherS
   }
 }
 
+TEST(CampaignFilesTest, TheWideTuningCampaignIsTheWideOneWithAnotherSeed) {
+  const CampaignSpec w = LoadCampaign(kCampaigns + "obstacles_wide.yaml");
+  const CampaignSpec t = LoadCampaign(kCampaigns + "obstacles_wide_tune.yaml");
+  EXPECT_EQ(w.seed, 1u);
+  EXPECT_EQ(t.seed, 7u);
+  EXPECT_EQ(t.obstacles.runs, w.obstacles.runs);
+  EXPECT_EQ(ScenarioToYaml(t.base), ScenarioToYaml(w.base));
+  EXPECT_EQ(t.obstacles.count.hi, w.obstacles.count.hi);
+  EXPECT_EQ(t.obstacles.radius_m.hi, w.obstacles.radius_m.hi);
+  EXPECT_EQ(t.obstacles.speed_mps.hi, w.obstacles.speed_mps.hi);
+  EXPECT_EQ(t.obstacles.stop_offset_m.lo, w.obstacles.stop_offset_m.lo);
+}
+
 }  // namespace
 }  // namespace strider::firmware
