@@ -81,7 +81,7 @@ struct Telemetry {
   double capture_advance_max_s = 0.0;     ///< largest touchdown advance so far [s]
   std::uint32_t capture_lateral = 0;      ///< snapshots at which the lateral DCM margin moved a foothold out
   double capture_lateral_max_m = 0.0;     ///< its largest shift [m]
-  std::uint32_t capture_viability = 0;    ///< MPC snapshots whose plan had a foothold moved for DCM viability
+  std::uint32_t capture_viability = 0;    ///< MPC snapshots at whose tick the DCM viability rule moved a foothold
   double capture_viability_max_m = 0.0;   ///< its largest shift [m]
 };
 
@@ -163,7 +163,9 @@ class Controller {
   void AdjustForCapture(double t) noexcept;
   /// DCM viability (capture_step.hpp AdjustForViability) on planned_ while the footstep planner is in force (and on
   /// the open floor with capture.viability_open_floor); true when a foothold moved. Re-derived from planned_ at every
-  /// tick, so a planner reply cannot undo it.
+  /// tick, so a planner reply cannot undo it, except within capture.min_lead_s of touchdown, where the rule no longer
+  /// acts: a reply then gives the MPC the planner's position again, while the swing target is already frozen (the
+  /// swing tracker's last 20 % of the swing).
   bool ApplyViability(double t) noexcept;
 
   ControllerParams p_;
