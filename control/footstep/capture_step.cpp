@@ -144,15 +144,6 @@ CaptureResult AdjustForCapture(const CaptureParams& p, double t, const Eigen::Ve
 
 namespace {
 
-// The contact of `foot` standing at t (-1: none).
-int StandingContact(const core::ContactPlan& plan, std::uint8_t foot, double t) noexcept {
-  for (int j = 0; j < plan.count; ++j) {
-    const core::Contact& c = plan.contact[static_cast<std::size_t>(j)];
-    if (c.foot == foot && c.t_touchdown <= t + kEps && t < c.t_liftoff) return j;
-  }
-  return -1;
-}
-
 // Sole frame of contact c: x along its heading, y away from the other foot (outward).
 Eigen::Matrix2d SoleAxes(const core::Contact& c) noexcept {
   const double cy = std::cos(c.yaw), sy = std::sin(c.yaw), side = c.foot == core::kLeft ? 1.0 : -1.0;
@@ -206,12 +197,12 @@ ViabilityResult AdjustForViability(const CaptureParams& p, double t, const Eigen
   if (j < 1) return out;
   // The sole carrying the robot until contact j lands: the other foot's standing contact.
   const std::uint8_t swing_foot = plan->contact[static_cast<std::size_t>(j)].foot;
-  const int s0 = StandingContact(*plan, swing_foot == core::kLeft ? core::kRight : core::kLeft, t);
+  const int s0 = core::StandingContact(*plan, swing_foot == core::kLeft ? core::kRight : core::kLeft, t, kEps);
   if (s0 < 0) return out;
   const core::Contact* stance = &plan->contact[static_cast<std::size_t>(s0)];
   double t_from = t;
   Eigen::Vector2d dcm = xi;
-  const int f0 = StandingContact(*plan, swing_foot, t);
+  const int f0 = core::StandingContact(*plan, swing_foot, t, kEps);
   if (f0 >= 0) {
     // Double stance: until the swing foot lifts off, the centre of pressure may lie anywhere between the soles.
     const core::Contact& a = plan->contact[static_cast<std::size_t>(f0)];

@@ -43,16 +43,17 @@ struct CaptureParams {
   double lateral_trigger_m = 0.06;  ///< a foothold moves when the predicted DCM is further out than this [m]
   double lateral_margin_m = 0.02;  ///< ... to this far outside the predicted DCM [m]
   double lateral_horizon_s = 0.5;  ///< only touchdowns this close (the plan's prediction further out is weak) [s]
-  // ---- DCM viability (also with obstacles around, where the planner owns the footholds and the rule above is off):
+  // ---- DCM viability (with obstacles around, where the planner owns the footholds and the rules above are off; on
+  // the open floor too with viability_open_floor):
   // the DCM the next swing foot meets at its touchdown, predicted by the pendulum from the measured DCM (a double
   // stance: the centre of pressure anywhere between the soles until the liftoff; then on the stance sole, within
   // cop_x_m / cop_y_m of its centre, each chosen to bring the DCM nearest the landing sole), must lie in a box
   // around the landing sole. Walking past obstacles unpushed (obstacles_wide_tune, successful runs, 3 000
   // touchdowns) the measured DCM at touchdown lies 0.074 m behind to 0.028 m ahead of the landing sole and 0.102 m
   // inside to 0.019 m outside it (0.1 / 99.9 %); the pendulum's prediction is looser across the sole than along it
-  // (the undisturbed walk's first steps leave a box 0.15 m inside), so the lateral bounds are wide. A foothold
-  // whose best-case DCM lies outside moves (with every contact after it) until that DCM is on the box's edge,
-  // within `reach` of the contact before it.
+  // (for the undisturbed walk's first steps it puts the DCM up to 0.25 m inside), so the lateral bounds are wide. A
+  // foothold whose best-case DCM lies outside moves (with every contact after it) until that DCM is on the box's
+  // edge, within `reach` of the contact before it.
   bool viability = true;
   /// Also on the open floor (no obstacles: the capture-footholds rule above acts there). Off: measured on, the push
   /// map rose from 45 to 50 cells >= 8 N s, but the goal walk 4 m behind the robot ended 0.057 m from its goal (README).

@@ -385,11 +385,7 @@ core::Status Controller::Command(const WalkCommand& c, double t) noexcept {
 
 void Controller::ContinueGoalWalk(int foot, double t) noexcept {
   if (!goal_walk_ || walk_status_.phase != WalkPhase::kWalking) return;
-  int k = -1;  // the contact that just landed
-  for (int j = 0; j < nominal_.count; ++j) {
-    const core::Contact& c = nominal_.contact[static_cast<std::size_t>(j)];
-    if (c.foot == foot && c.t_touchdown <= t + 1e-9 && t < c.t_liftoff) k = j;
-  }
+  const int k = core::StandingContact(nominal_, foot, t, 1e-9);  // the contact that just landed
   int o = -1;  // the other foot's stance contact
   for (int j = 0; j < k; ++j)
     if (nominal_.contact[static_cast<std::size_t>(j)].foot != foot) o = j;
@@ -548,13 +544,10 @@ void Controller::CommitFoothold(int foot, double t, const Vec3& p_WS) noexcept {
   // differ from the planner's contact: record the measured foothold in both sequences so that the planner's
   // relative-distance bounds apply to the real stance foot from now on.
   for (core::ContactPlan* plan : {&nominal_, &planned_}) {
-    for (int k = 0; k < plan->count; ++k) {
-      core::Contact& c = plan->contact[static_cast<std::size_t>(k)];
-      if (c.foot == foot && c.t_touchdown <= t + 1e-9 && t < c.t_liftoff) {
-        c.p_WS.head<2>() = p_WS.head<2>();
-        ++plan->seq;
-        break;
-      }
+    const int k = core::StandingContact(*plan, foot, t, 1e-9);
+    if (k >= 0) {
+      plan->contact[static_cast<std::size_t>(k)].p_WS.head<2>() = p_WS.head<2>();
+      ++plan->seq;
     }
   }
 }

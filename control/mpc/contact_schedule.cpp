@@ -80,14 +80,6 @@ FootReference EvalFootReference(const ContactPlan& plan, int foot, double t) noe
   return ref;
 }
 
-int ActiveContact(const ContactPlan& plan, int foot, double t) noexcept {
-  for (int c = 0; c < plan.count; ++c) {
-    const Contact& ct = plan.contact[static_cast<std::size_t>(c)];
-    if (ct.foot == foot && ct.t_touchdown <= t && t < ct.t_liftoff) return c;
-  }
-  return -1;
-}
-
 Status BuildSchedule(const ContactPlan& plan, const SrbdState& state, const MpcConfig& config,
                      SrbdProblem::Params* params) noexcept {
   using P = SrbdProblem;
@@ -121,7 +113,7 @@ Status BuildSchedule(const ContactPlan& plan, const SrbdState& state, const MpcC
       }
       if (!ref.stance) continue;
       any_stance = true;
-      const int contact = ActiveContact(plan, i, tm);
+      const int contact = core::StandingContact(plan, i, tm);
       // Slot of this contact: the foot's last slot if it is the same contact, else a new one.
       const int base = i * P::kSlotsPerFoot;
       if (used[ui] > 0 && params->slot[static_cast<std::size_t>(base + used[ui] - 1)].contact == contact) {

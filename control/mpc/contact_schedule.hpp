@@ -29,9 +29,6 @@ struct FootReference {
 /// last one: the last one (both as swing). @pre ValidateContactPlan(plan) == kOk. @rt safe
 FootReference EvalFootReference(const core::ContactPlan& plan, int foot, double t) noexcept;
 
-/// Index of the contact of `foot` whose [t_touchdown, t_liftoff) contains t, or -1. @rt safe
-int ActiveContact(const core::ContactPlan& plan, int foot, double t) noexcept;
-
 /// Fills the schedule-dependent parts of `params` (everything but x0) for the horizon starting at state.t = t0:
 /// - interval k is a stance interval of foot i when its mid-time t0 + (k + 1/2) dt lies in a contact of foot i
 ///   (the gait schedule of Fig. 4, shifted with time); that contact gets a foothold slot (at most kSlotsPerFoot per

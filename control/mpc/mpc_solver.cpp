@@ -354,7 +354,7 @@ struct MpcSolver::Impl {
     for (int c = 0; c < in.plan.count; ++c)
       foothold[static_cast<std::size_t>(c)] = in.plan.contact[static_cast<std::size_t>(c)].p_WS;
     for (int i = 0; i < core::kNumFeet; ++i) {
-      const int c = ActiveContact(in.plan, i, s.t);
+      const int c = core::StandingContact(in.plan, i, s.t);
       if (c >= 0) foothold[static_cast<std::size_t>(c)] = s.p_foot[static_cast<std::size_t>(i)];
     }
     for (int sl = 0; sl < P::kSlots; ++sl) {

@@ -27,4 +27,14 @@ struct ContactPlan {
   double swing_height = 0.08;  ///< apex of the half-sine swing reference [m]
 };
 
+/// Index of the contact of `foot` on the ground at t, t_touchdown <= t + eps and t < t_liftoff (-1: none). `eps`
+/// admits a touchdown time a rounding past the tick's t (the controller's ticks: 1e-9 s). @rt safe
+inline int StandingContact(const ContactPlan& plan, int foot, double t, double eps = 0.0) noexcept {
+  for (int j = 0; j < plan.count; ++j) {
+    const Contact& c = plan.contact[static_cast<std::size_t>(j)];
+    if (c.foot == foot && c.t_touchdown <= t + eps && t < c.t_liftoff) return j;
+  }
+  return -1;
+}
+
 }  // namespace strider::core
