@@ -245,12 +245,11 @@ Eigen::Vector2d AdjustForLateralMargin(const CaptureParams& p, const PredictedDc
     if (d.contact < 1 || d.contact >= plan->count || !d.xi.allFinite()) continue;
     core::Contact& c = plan->contact[static_cast<std::size_t>(d.contact)];
     if (std::fabs(c.t_touchdown - d.t_touchdown) > kEps) continue;
-    const Eigen::Vector2d lateral(-std::sin(c.yaw), std::cos(c.yaw));  // the foot's left
-    const double side = c.foot == core::kLeft ? 1.0 : -1.0;
-    const double out = side * lateral.dot(d.xi - c.p_WS.head<2>());  // > 0: the DCM outside the foot
+    const Eigen::Vector2d outward = SoleAxes(c).col(1);  // away from the other foot
+    const double out = outward.dot(d.xi - c.p_WS.head<2>());  // > 0: the DCM outside the foot
     if (!(out > p.lateral_trigger_m)) continue;
     const Eigen::Vector2d before = c.p_WS.head<2>();
-    c.p_WS.head<2>() = before + (out + p.lateral_margin_m) * side * lateral;
+    c.p_WS.head<2>() = before + (out + p.lateral_margin_m) * outward;
     const double yaw = c.yaw;
     (void)ClampToReach(p.reach, plan->contact[static_cast<std::size_t>(d.contact - 1)], &c);
     c.yaw = yaw;
