@@ -19,6 +19,11 @@ import sys
 import time
 
 NUM_BUSES = 5  # firmware/params/can_topology.yaml: can0..can3 (limbs), can4 (neck + IMU)
+# Bus pacing's only wall-clock element is the longest wait for a cycle's replies (strider-fw --bus-wait-ms, 100 ms by
+# default). On a loaded 2-core CI runner strider-busim was once descheduled for longer than that (CI, 2026-12-24:
+# reply_timeout at cycle 580 of a 10 s stand), which made the run depend on the machine after all. The tests wait
+# 3 s: a dead or silent peer is still detected (the fault cases), only a slow one is no longer mistaken for it.
+BUS_WAIT_MS = "3000"
 
 # (fault spec for strider-busim, fault ids strider-fw may latch first, target strider-fw must name)
 FAULTS = [
@@ -59,7 +64,7 @@ def run_pair(fw, busim, fw_args, busim_args, timeout_s):
                            "--idle-exit", "30", "--quiet"] + busim_args,
                           pass_fds=bs_fds, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     fwp = subprocess.Popen([fw, "--transport", "socketpair-fd", "--bus-fds", ",".join(map(str, fw_fds)),
-                            "--pace", "bus", "--quiet"] + fw_args,
+                            "--pace", "bus", "--bus-wait-ms", BUS_WAIT_MS, "--quiet"] + fw_args,
                            pass_fds=fw_fds, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     for a, b in pairs:  # the children hold their ends; closing ours lets each see the other's exit
         a.close()
