@@ -2,16 +2,20 @@
 // Contact-space planner benchmarks: BM_FootstepPlan (cold, from the nominal), BM_FootstepPlanWarm (re-solve after
 // the obstacle moved 2 cm), BM_FootstepPlanHard / HardWarm (planner requests captured from campaign runs,
 // fixtures/), and the Ceres reference pairs at equal accuracy (README.md "Footstep planner vs Ceres"):
-// BM_FootstepPlanCeres* (the same problem, residuals and stopping rule in Ceres, built outside the timed loop).
+// BM_FootstepPlanCeres* (the same problem, residuals and stopping rule in Ceres, built outside the timed loop);
+// BM_Viability (the DCM viability rule, which runs in the RT tick while the planner is in force).
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
+#include <cmath>
 #include <chrono>
 #include <memory>
 #include <string>
 #include <vector>
 
+#include "control/footstep/capture_step.hpp"
 #include "control/footstep/footstep_optimiser.hpp"
+#include "control/footstep/nominal_plan.hpp"
 #include "tests/bench/planner_fixture.hpp"
 #include "tests/control/footstep/footstep_test_scenes.hpp"
 #ifdef STRIDER_FOOTSTEP_BENCH_CERES
@@ -125,6 +129,38 @@ void BM_FootstepPlanWarm(benchmark::State& state) {
 }
 BENCHMARK(BM_FootstepPlanWarm)->Args({10, 1})->Args({16, 8})->Unit(benchmark::kMicrosecond);
 
+
+// ---- DCM viability (capture_step.hpp AdjustForViability), once per RT tick while the planner owns the footholds ----
+// range(0) = 0: a walking DCM (single stance on contact 2 at t = 2.0, the next touchdown 0.5 s ahead): nothing moves,
+// the common case. 1: the DCM 5 cm behind the stance sole: the next foothold and the 7 after it move. The plan is
+// restored before each call (outside the timed span; the Google Benchmark time includes that copy).
+void BM_Viability(benchmark::State& state) {
+  NominalParams n;
+  n.steps = 10;
+  n.start_s = 1.0;
+  core::ContactPlan walk;
+  if (GenerateNominalPlan(n, &walk) != core::Status::kOk) state.SkipWithError("nominal plan");
+  CaptureParams p;
+  p.viability = true;
+  const Eigen::Vector2d ps(0.2, 0.1), at(0.37, -0.05);
+  const Eigen::Vector2d xi = state.range(0) == 0 ? Eigen::Vector2d(ps + (at - ps) * std::exp(-p.omega * 0.5))
+                                                 : Eigen::Vector2d(0.15, 0.08);
+  SolveTimes times;
+  core::ContactPlan plan = walk;
+  int moved = 0;
+  for (auto _ : state) {
+    plan = walk;
+    times.Start();
+    const ViabilityResult r = AdjustForViability(p, 2.0, xi, &plan);
+    times.Stop();
+    moved = r.contact;
+    benchmark::DoNotOptimize(plan);
+  }
+  if ((state.range(0) == 0) != (moved < 0)) state.SkipWithError("the scene did not give the case it names");
+  state.counters["moved_contact"] = moved;
+  times.Report(state);
+}
+BENCHMARK(BM_Viability)->Arg(0)->Arg(1)->ArgName("dcm_behind")->Unit(benchmark::kMicrosecond);
 
 // ---- Planner requests captured from campaign runs (fixtures/README.md) --------------------------------------------
 
