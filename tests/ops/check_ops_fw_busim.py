@@ -67,7 +67,9 @@ class Robot:
                                        ",".join(map(str, bs_fds)), "--idle-exit", "5", "--quiet"],
                                       pass_fds=bs_fds, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
         self.fw = subprocess.Popen([a.fw, "--transport", "socketpair-fd", "--bus-fds", ",".join(map(str, fw_fds)),
-                                    "--pace", "bus", "--bus-wait-ms", "3000", "--initial-damping-s", "0.002", "--scenario", "stand",
+                                    # a 3 s reply wait, as check_fw_busim.py (BUS_WAIT_MS) explains
+                                    "--pace", "bus", "--bus-wait-ms", "3000",
+                                    "--initial-damping-s", "0.002", "--scenario", "stand",
                                     "--until-stopped", "--out", self.out, "--quiet", "--lcm-url", URL,
                                     "--key-file", key],
                                    pass_fds=fw_fds, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
