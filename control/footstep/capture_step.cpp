@@ -152,11 +152,13 @@ Eigen::Matrix2d SoleAxes(const core::Contact& c) noexcept {
   return R;
 }
 
-// The pendulum on a support centred at `ps` with axes R for tau seconds, the centre of pressure within the cop range of
-// that centre chosen (per axis) so that the DCM ends nearest `target` (a point of W).
+// The pendulum's growth over tau seconds, exp(omega max(tau, 0)).
+double Growth(const CaptureParams& p, double tau) noexcept { return std::exp(p.omega * std::max(tau, 0.0)); }
+
+// The pendulum on a support centred at `ps` with axes R over a span of growth g (Growth), the centre of pressure
+// within the cop range of that centre chosen (per axis) so that the DCM ends nearest `target` (a point of W).
 Eigen::Vector2d BestDcm(const CaptureParams& p, const Eigen::Vector2d& ps, const Eigen::Matrix2d& R,
-                        const Eigen::Vector2d& xi, double tau, const Eigen::Vector2d& target) noexcept {
-  const double g = std::exp(p.omega * std::max(tau, 0.0));
+                        const Eigen::Vector2d& xi, double g, const Eigen::Vector2d& target) noexcept {
   const Eigen::Vector2d passive = R.transpose() * ((xi - ps) * g);  // CoP at the centre
   const Eigen::Vector2d want = R.transpose() * (target - ps);
   // The CoP at u moves the end DCM by -u (g - 1): reachable end points passive - u (g - 1), |u_i| <= cop_i.
@@ -172,12 +174,13 @@ Eigen::Vector2d BestDcmDouble(const CaptureParams& p, const core::Contact& a, co
                               const Eigen::Vector2d& xi, double tau, const Eigen::Vector2d& target) noexcept {
   constexpr int kSamples = 8;
   const Eigen::Matrix2d R = SoleAxes(b);
+  const double g = Growth(p, tau);  // the same span for every sample
   Eigen::Vector2d best = xi;
   double best_d = std::numeric_limits<double>::infinity();
   for (int k = 0; k <= kSamples; ++k) {
     const double s = static_cast<double>(k) / kSamples;
     const Eigen::Vector2d c = (1.0 - s) * a.p_WS.head<2>() + s * b.p_WS.head<2>();
-    const Eigen::Vector2d e = BestDcm(p, c, R, xi, tau, target);
+    const Eigen::Vector2d e = BestDcm(p, c, R, xi, g, target);
     const double d = (e - target).squaredNorm();
     if (d < best_d) {
       best_d = d;
@@ -200,6 +203,10 @@ ViabilityResult AdjustForViability(const CaptureParams& p, double t, const Eigen
   const int s0 = core::StandingContact(*plan, swing_foot == core::kLeft ? core::kRight : core::kLeft, t, kEps);
   if (s0 < 0) return out;
   const core::Contact* stance = &plan->contact[static_cast<std::size_t>(s0)];
+  core::Contact& c = plan->contact[static_cast<std::size_t>(j)];
+  // A swing this close to touchdown lands as planned; the pendulum's prediction through it and the double stance
+  // after it is too weak to act on (it lies outside the box in the undisturbed walk).
+  if (c.t_touchdown - t < p.min_lead_s) return out;
   double t_from = t;
   Eigen::Vector2d dcm = xi;
   const int f0 = core::StandingContact(*plan, swing_foot, t, kEps);
@@ -210,14 +217,10 @@ ViabilityResult AdjustForViability(const CaptureParams& p, double t, const Eigen
     dcm = BestDcmDouble(p, a, *stance, dcm, a.t_liftoff - t, stance->p_WS.head<2>());
     t_from = a.t_liftoff;
   }
-  // A swing this close to touchdown lands as planned; the pendulum's prediction through it and the double stance
-  // after it is too weak to act on (it lies outside the box in the undisturbed walk).
-  if (plan->contact[static_cast<std::size_t>(j)].t_touchdown - t < p.min_lead_s) return out;
-  core::Contact& c = plan->contact[static_cast<std::size_t>(j)];
   if (c.t_touchdown <= t_from) return out;
   const Eigen::Vector2d pc = c.p_WS.head<2>();
   const Eigen::Vector2d at =
-      BestDcm(p, stance->p_WS.head<2>(), SoleAxes(*stance), dcm, c.t_touchdown - t_from, pc);
+      BestDcm(p, stance->p_WS.head<2>(), SoleAxes(*stance), dcm, Growth(p, c.t_touchdown - t_from), pc);
   const Eigen::Matrix2d R = SoleAxes(c);
   const Eigen::Vector2d d = R.transpose() * (at - pc);  // forward, outward
   const Eigen::Vector2d lo(-p.viability_back_m, -p.viability_inside_m), hi(p.viability_front_m, p.viability_outside_m);
