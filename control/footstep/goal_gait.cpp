@@ -39,6 +39,9 @@ Pose MidlineOf(const core::Contact& c, double width) {
   return Pose{c.p_WS.x() + std::sin(c.yaw) * h, c.p_WS.y() - std::cos(c.yaw) * h, c.yaw};
 }
 
+// The sideways midline step of the foot moving to its own side (never below the other one's).
+double SidewaysOut(const GoalGaitParams& p) { return std::max(p.max_sideways_m, p.max_sideways_out_m); }
+
 // Steps needed from P to the goal by either strategy.
 double StepsOmni(const GoalGaitParams& p, const Pose& P, const Vec3& goal) {
   const double c = std::cos(goal.z()), s = std::sin(goal.z());
@@ -47,7 +50,7 @@ double StepsOmni(const GoalGaitParams& p, const Pose& P, const Vec3& goal) {
   // Backward and sideways steps count 1.5 times: shorter and slower to execute than forward ones, and the leg
   // odometry drifts more on them (measured in simulation: 3 % of the distance against 0.5 % walking forward).
   const double n_f = f >= 0.0 ? f / p.max_forward_m : -1.5 * f / p.max_backward_m;
-  const double n_l = 1.5 * std::fabs(l) / p.max_sideways_m;
+  const double n_l = 1.5 * std::fabs(l) / (0.5 * (p.max_sideways_m + SidewaysOut(p)));  // out and in alternate
   const double n_t = std::fabs(WrapAngle(goal.z() - P.yaw)) / p.max_turn_rad;
   return std::max(n_f, std::max(n_l, n_t));
 }
@@ -91,7 +94,7 @@ double WrapAngle(double a) noexcept { return std::remainder(a, 2.0 * M_PI); }
 
 core::Status ValidateGoalGait(const GoalGaitParams& p) noexcept {
   const double v[] = {p.step_time_s, p.double_stance_s, p.step_width_m, p.max_forward_m, p.max_backward_m,
-                      p.max_sideways_m, p.max_turn_rad, p.face_goal_within_m, p.ground_z_m, p.arrive_tolerance_m,
+                      p.max_sideways_m, p.max_sideways_out_m, p.max_turn_rad, p.face_goal_within_m, p.ground_z_m, p.arrive_tolerance_m,
                       p.arrive_tolerance_rad, p.reach.x_min_m,
                       p.reach.x_max_m, p.reach.y_min_m, p.reach.y_max_m, p.reach.yaw_max_rad};
   for (double x : v)
@@ -106,7 +109,7 @@ core::Status ValidateGoalGait(const GoalGaitParams& p) noexcept {
       !(r.yaw_max_rad > 0.0))
     return core::Status::kInvalidInput;
   // The nominal pattern must fit the reach: every step of the midline, at the widest, stays inside the box.
-  if (p.step_width_m - p.max_sideways_m < r.y_min_m - 1e-9 || p.step_width_m + p.max_sideways_m > r.y_max_m + 1e-9 ||
+  if (p.step_width_m - p.max_sideways_m < r.y_min_m - 1e-9 || p.step_width_m + SidewaysOut(p) > r.y_max_m + 1e-9 ||
       p.max_forward_m > r.x_max_m + 1e-9 || p.max_backward_m > -r.x_min_m + 1e-9 ||
       p.max_turn_rad > r.yaw_max_rad + 1e-9)
     return core::Status::kInvalidInput;
@@ -218,7 +221,9 @@ core::Status GoalPlan(const GoalGaitParams& p, const core::Contact& stance_next,
     Q.yaw = WrapAngle(P.yaw + turn);
     const double c = std::cos(Q.yaw), s = std::sin(Q.yaw);
     const double f = Clamp(c * dx + s * dy, -p.max_backward_m, p.max_forward_m);
-    const double l = Clamp(-s * dx + c * dy, -p.max_sideways_m, p.max_sideways_m);
+    const double l_to = -s * dx + c * dy;
+    const double l_max = Side(foot) * l_to > 0.0 ? SidewaysOut(p) : p.max_sideways_m;  // stepping out: wider
+    const double l = Clamp(l_to, -l_max, l_max);
     Q.x += c * f - s * l;
     Q.y += s * f + c * l;
     core::Contact& ct = out->contact[static_cast<std::size_t>(n + 2)];

@@ -31,6 +31,10 @@ struct GoalGaitParams {
   double max_forward_m = 0.2;     ///< midline advance per step, forward [m]
   double max_backward_m = 0.1;    ///< ... backward [m]
   double max_sideways_m = 0.06;   ///< ... sideways [m]
+  /// ... sideways for the foot on the side it moves to (the left foot, moving left: it steps out, the stance widens;
+  /// the other foot's step after it narrows the stance again, by at most max_sideways_m); below max_sideways_m:
+  /// max_sideways_m [m].
+  double max_sideways_out_m = 0.06;
   double max_turn_rad = 0.2;      ///< midline heading change per step [rad]
   double face_goal_within_m = 0.5;  ///< nearer than this: the goal heading, omnidirectional steps [m]
   double ground_z_m = 0.0;

@@ -308,6 +308,7 @@ core::Status Controller::Command(const WalkCommand& c, double t) noexcept {
     g.double_stance_s = 2.0 * p_.mpc.dt;
     if (!(c.max_step_length_m >= 0.05)) return core::Status::kInvalidInput;
     g.max_forward_m = std::min(c.max_step_length_m, g.reach.x_max_m);
+    g.max_sideways_out_m = p_.goal_sideways_out_m;
     g.ground_z_m = 0.0;
     if (footstep::ValidateGoalGait(g) != core::Status::kOk) return core::Status::kInvalidInput;
     const core::Contact& left = nominal_.contact[core::kLeft];

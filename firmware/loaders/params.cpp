@@ -265,6 +265,12 @@ void ApplyParamsYaml(const std::string& yaml, const std::string& origin, Control
     p->wait_near_m = w->Double("near_m", 0.0, 10.0, "m", p->wait_near_m);
     w->Finish();
   }
+  if (auto g = top.OptionalMap("goal_walk")) {  // goal walks: the shape of the footsteps
+    const footstep::GoalGaitParams d;
+    p->goal_sideways_out_m = g->Double("sideways_out_m", d.max_sideways_m, d.reach.y_max_m - d.step_width_m, "m",
+                                       p->goal_sideways_out_m);
+    g->Finish();
+  }
   if (auto g = top.OptionalMap("gait")) {
     p->swing_height_m = g->Double("swing_height_m", 0.0, 0.3, "m", p->swing_height_m);
     p->swing_sink_m = g->Double("swing_sink_m", 0.0, 0.05, "m", p->swing_sink_m);

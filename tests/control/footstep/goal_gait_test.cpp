@@ -120,8 +120,14 @@ TEST(GoalGait, StraightAheadMatchesTheNominalStepLength) {
   EXPECT_EQ(w.steps, 11);
 }
 
+GoalGaitParams SteppingOut() {
+  GoalGaitParams p;
+  p.max_sideways_out_m = 0.12;  // the widest the reach allows at the default step width
+  return p;
+}
+
 TEST(GoalGait, GoalsInEveryDirectionUpTo4mAreReachedInsideTheReach) {
-  for (const GoalGaitParams& p : {Exact(), GoalGaitParams{}})
+  for (const GoalGaitParams& p : {Exact(), GoalGaitParams{}, SteppingOut()})
   for (int k = 0; k < 16; ++k) {
     const double bearing = 2.0 * M_PI * k / 16.0;
     for (double dist : {0.3, 1.5, 4.0}) {
@@ -136,6 +142,41 @@ TEST(GoalGait, GoalsInEveryDirectionUpTo4mAreReachedInsideTheReach) {
         EXPECT_LE(w.steps, bound);
       }
     }
+  }
+}
+
+TEST(GoalGait, SteppingOutSidewaysWidensTheStanceAndSavesSteps) {
+  // A goal 0.45 m to the left (omnidirectional range): the left foot may step out by max_sideways_out_m, the right
+  // one follows by at most max_sideways_m; every stance stays inside [y_min, y_max] and fewer steps are needed.
+  GoalGaitParams narrow = Exact();
+  GoalGaitParams wide = Exact();
+  wide.max_sideways_out_m = 0.12;
+  ASSERT_EQ(ValidateGoalGait(wide), core::Status::kOk);
+  GoalGaitParams too_wide = wide;
+  too_wide.max_sideways_out_m = wide.reach.y_max_m - wide.step_width_m + 0.01;  // the stance would pass y_max
+  EXPECT_EQ(ValidateGoalGait(too_wide), core::Status::kInvalidInput);
+  for (double side : {1.0, -1.0}) {
+    const Vec3 goal(0.0, side * 0.45, 0.0);
+    SCOPED_TRACE(testing::Message() << "goal " << goal.transpose());
+    const Walked a = WalkTo(narrow, goal), b = WalkTo(wide, goal);
+    ExpectAtGoal(narrow, a, goal);
+    ExpectAtGoal(wide, b, goal);
+    EXPECT_LE(b.max_violation, 1e-9);
+    EXPECT_LE(b.steps, a.steps - 2) << "0.45 m at 0.06 + 0.12 per two steps against 0.06 + 0.06";
+    // The widest stance of the first plan: a step out beyond the narrow gait's step width + max_sideways_m.
+    core::Contact l = Stance(core::kLeft, 0, 0.1, 0), r = Stance(core::kRight, 0, -0.1, 0);
+    const std::uint8_t first = FirstSwingFoot(l, r, goal);
+    EXPECT_EQ(first, side > 0.0 ? core::kLeft : core::kRight) << "the foot on the goal's side steps out first";
+    core::ContactPlan plan;
+    GoalPlanInfo info;
+    ASSERT_EQ(GoalPlan(wide, first == core::kLeft ? l : r, first == core::kLeft ? r : l, 0.0, goal, &plan, &info),
+              core::Status::kOk);
+    double widest = 0.0;
+    for (int j = 2; j < plan.count; ++j)
+      widest = std::max(widest, (plan.contact[static_cast<std::size_t>(j)].p_WS -
+                                 plan.contact[static_cast<std::size_t>(j - 1)].p_WS).head<2>().norm());
+    EXPECT_GT(widest, narrow.step_width_m + narrow.max_sideways_m + 0.03);
+    EXPECT_LE(widest, wide.reach.y_max_m + 1e-9);
   }
 }
 

@@ -30,7 +30,7 @@ TEST(ParamsTest, OverridesApplyAndTheRestKeepsItsDefault) {
                   "planner: {rd_y_max_m: 0.35, whole_body: false}\nwbc: {com_kp: [10, 20, 30]}\n"
                   "estimator: {load_trust: true, trust_load_hi_n: 250}\n"
                   "detour: {enabled: false, clearance_m: 0.7, merge_overlapping: true}\nwait: {enabled: false, max_steps: 4}\n"
-                  "gait: {swing_retarget_accel_mps2: 35, swing_mpc_foothold_check: false}\n"
+                  "gait: {swing_retarget_accel_mps2: 35, swing_mpc_foothold_check: false}\ngoal_walk: {sideways_out_m: 0.1}\n"
                   "capture: {viability: true, viability_open_floor: true, viability_back_m: 0.12, cop_y_m: 0.04}\n",
                   "p.yaml", &p);
   EXPECT_DOUBLE_EQ(p.rate_hz, 800.0);
@@ -56,6 +56,7 @@ TEST(ParamsTest, OverridesApplyAndTheRestKeepsItsDefault) {
   EXPECT_FALSE(p.wait_enabled);
   EXPECT_EQ(p.wait_max_steps, 4);
   EXPECT_DOUBLE_EQ(p.wait_near_m, def.wait_near_m);
+  EXPECT_DOUBLE_EQ(p.goal_sideways_out_m, 0.1);
   EXPECT_DOUBLE_EQ(p.swing_retarget_accel_mps2, 35.0);
   EXPECT_DOUBLE_EQ(def.swing_retarget_accel_mps2, 0.0);
   EXPECT_DOUBLE_EQ(p.swing_height_m, def.swing_height_m);
@@ -91,6 +92,8 @@ TEST(ParamsTest, BadInputNamesTheFieldAndTheAllowedRange) {
   const auto swing = ErrorOf("gait: {swing_retarget_accel_mps2: -1}\n");
   EXPECT_NE(swing.find("gait.swing_retarget_accel_mps2 = -1 is out of range [0, 1000] m/s^2"), std::string::npos)
       << swing;
+  const auto out = ErrorOf("goal_walk: {sideways_out_m: 0.2}\n");
+  EXPECT_NE(out.find("goal_walk.sideways_out_m = 0.2 is out of range [0.06, 0.12] m"), std::string::npos) << out;
   const auto type = ErrorOf("mpc: {max_iter_warm: many}\n");
   EXPECT_NE(type.find("mpc.max_iter_warm must be an integer in [1, 100]"), std::string::npos) << type;
   const auto via = ErrorOf("capture: {cop_x_m: 0.2}\n");
