@@ -94,9 +94,9 @@ double WrapAngle(double a) noexcept { return std::remainder(a, 2.0 * M_PI); }
 
 core::Status ValidateGoalGait(const GoalGaitParams& p) noexcept {
   const double v[] = {p.step_time_s, p.double_stance_s, p.step_width_m, p.max_forward_m, p.max_backward_m,
-                      p.max_sideways_m, p.max_sideways_out_m, p.max_turn_rad, p.face_goal_within_m, p.ground_z_m, p.arrive_tolerance_m,
-                      p.arrive_tolerance_rad, p.reach.x_min_m,
-                      p.reach.x_max_m, p.reach.y_min_m, p.reach.y_max_m, p.reach.yaw_max_rad};
+                      p.max_sideways_m, p.max_sideways_out_m, p.max_turn_rad, p.face_goal_within_m, p.ground_z_m,
+                      p.arrive_tolerance_m, p.arrive_tolerance_rad, p.reach.x_min_m, p.reach.x_max_m, p.reach.y_min_m,
+                      p.reach.y_max_m, p.reach.yaw_max_rad};
   for (double x : v)
     if (!Finite(x)) return core::Status::kInvalidInput;
   if (!(p.step_time_s > 0.0) || p.double_stance_s < 0.0 || !(p.double_stance_s < p.step_time_s))

@@ -100,6 +100,12 @@ void Controller::Init(const core::RobotDescription& desc, const ControllerParams
   if (footstep::ValidateDetour(p_.detour) != core::Status::kOk)
     throw core::ConfigError("detour: clearance_m, max_speed_mps, switch_gain_m must be finite and >= 0, spacing_m > 0.01 m");
   if (p_.wait_max_steps < 1 || !(p_.wait_near_m >= 0.0)) throw core::ConfigError("wait: max_steps >= 1, near_m >= 0");
+  footstep::GoalGaitParams gait;
+  gait.max_sideways_out_m = p_.goal_sideways_out_m;
+  if (footstep::ValidateGoalGait(gait) != core::Status::kOk)
+    throw core::ConfigError("goal_walk.sideways_out_m = " + std::to_string(p_.goal_sideways_out_m) +
+                            " must keep the widest stance inside the reach: at most " +
+                            std::to_string(gait.reach.y_max_m - gait.step_width_m) + " m");
   detour_memory_.Clear();
 }
 
