@@ -51,6 +51,7 @@ void ValidateConfig(const MpcConfig& c) {
   Require(Pos(w.ray_reg), "weights.ray_reg", "> 0 (null space of the 4 rays: the KKT is singular without it)");
   Require(NonNeg(w.orientation), "weights.orientation", ">= 0");
   Require(NonNeg(w.tilt), "weights.tilt", ">= 0");
+  Require(NonNeg(w.tilt_open_floor), "weights.tilt_open_floor", ">= 0");
   Require(NonNeg(w.com_xy), "weights.com_xy", ">= 0");
   const MpcSolverOptions& s = c.solver;
   Require(s.max_iter_warm >= 0 && s.max_iter_warm <= 10000, "solver.max_iter_warm", "in [0, 10000]");

@@ -27,11 +27,21 @@ struct MpcWeights {
   /// heading components z, w take `orientation`, the tilt components x, y (roll and pitch to first order) `tilt`.
   double orientation = 2.0e2;  ///< on (q_z - q_ref,z)^2 + (q_w - q_ref,w)^2 [-]
   double tilt = 2.0e2;         ///< on q_x^2 + q_y^2 [-]
+  /// `tilt` in a solve whose input is marked open floor (MpcInput::open_floor: no obstacles around, so walking the
+  /// controller's capture rules own the footholds, not the footstep planner) [-].
+  double tilt_open_floor = 2.0e3;
   double com_xy = 5.0;         ///< weak CoM x-y reference: mid-point of the feet references [1/m^2]
 };
 
+/// The weight of the tilt components (q_x, q_y) in a solve, on the open floor or not. @rt safe
+inline double TiltWeight(const MpcWeights& w, bool open_floor) noexcept {
+  return open_floor ? w.tilt_open_floor : w.tilt;
+}
+
 /// The weight of quaternion component c (x, y, z, w) in the orientation term. @rt safe
-inline double QuatWeight(const MpcWeights& w, int c) noexcept { return c < 2 ? w.tilt : w.orientation; }
+inline double QuatWeight(const MpcWeights& w, int c, bool open_floor) noexcept {
+  return c < 2 ? TiltWeight(w, open_floor) : w.orientation;
+}
 
 /// Ipopt options and the receding-horizon policy.
 struct MpcSolverOptions {

@@ -25,6 +25,9 @@ struct SrbdState {
 struct MpcInput {
   SrbdState state;
   core::ContactPlan plan;
+  /// No obstacles around (so no footstep planner in force: walking, the controller's capture rules own the
+  /// footholds): the solve weights the trunk's tilt by weights.tilt_open_floor instead of weights.tilt.
+  bool open_floor = false;
 };
 
 /// Checks a measured state: finite numbers and | |quat_WB| - 1 | <= 0.1 (so a zero-norm quaternion is rejected).

@@ -490,6 +490,7 @@ Status MpcSolver::Solve(const MpcInput& in, MpcPlan* out) {
     ++st.invalid_inputs;
     return sched;
   }
+  params.open_floor = in.open_floor;
   m.FillX0(in.state);
   m.prob.Prepare();
 

@@ -204,7 +204,8 @@ double SrbdProblem::Objective(const double* x) const noexcept {
     const double ey = xk[kR + 1] - np.com_xy_ref.y();
     f += w.com_height * ez * ez + w.com_xy * (ex * ex + ey * ey);
     const Eigen::Vector4d eq = Q4(xk + kQ) - np.quat_ref;
-    f += w.tilt * (eq[0] * eq[0] + eq[1] * eq[1]) + w.orientation * (eq[2] * eq[2] + eq[3] * eq[3]);
+    f += TiltWeight(w, params_.open_floor) * (eq[0] * eq[0] + eq[1] * eq[1]) +
+         w.orientation * (eq[2] * eq[2] + eq[3] * eq[3]);
     f += w.ang_vel * V3(xk + kW).squaredNorm();
   }
   for (int k = 0; k < kN; ++k) {
@@ -241,7 +242,7 @@ void SrbdProblem::Gradient(const double* x, double* grad) const noexcept {
     gk[kR + 0] += 2 * w.com_xy * (xk[kR + 0] - np.com_xy_ref.x());
     gk[kR + 1] += 2 * w.com_xy * (xk[kR + 1] - np.com_xy_ref.y());
     gk[kR + 2] += 2 * w.com_height * (xk[kR + 2] - np.com_z_ref);
-    for (int c = 0; c < 4; ++c) gk[kQ + c] += 2 * QuatWeight(w, c) * (xk[kQ + c] - np.quat_ref[c]);
+    for (int c = 0; c < 4; ++c) gk[kQ + c] += 2 * QuatWeight(w, c, params_.open_floor) * (xk[kQ + c] - np.quat_ref[c]);
     for (int a = 0; a < 3; ++a) gk[kW + a] += 2 * w.ang_vel * xk[kW + a];
   }
   for (int k = 0; k < kN; ++k) {
@@ -402,7 +403,7 @@ void SrbdProblem::EmitBodyHessian(const double* x, double sigma, const double* m
     s.Add(ck + kR + 0, ck + kR + 0, 2 * sigma * w.com_xy);
     s.Add(ck + kR + 1, ck + kR + 1, 2 * sigma * w.com_xy);
     s.Add(ck + kR + 2, ck + kR + 2, 2 * sigma * w.com_height);
-    for (int c = 0; c < 4; ++c) s.Add(ck + kQ + c, ck + kQ + c, 2 * sigma * QuatWeight(w, c));
+    for (int c = 0; c < 4; ++c) s.Add(ck + kQ + c, ck + kQ + c, 2 * sigma * QuatWeight(w, c, params_.open_floor));
     for (int a = 0; a < 3; ++a) s.Add(ck + kW + a, ck + kW + a, 2 * sigma * w.ang_vel);
   }
   for (int k = 0; k < kN; ++k) {

@@ -86,6 +86,7 @@ class SrbdProblem {
     std::array<IntervalParams, kN> interval{};
     std::array<NodeParams, kN + 1> node{};
     std::array<SlotParams, kSlots> slot{};
+    bool open_floor = false;  ///< the tilt terms take weights.tilt_open_floor (MpcInput::open_floor)
   };
 
   /// Sizes the body sparsity pattern and the slot-pattern capacity (allocates). ValidateConfig(config) must have

@@ -37,12 +37,14 @@ Point MakePoint(P* prob, unsigned seed, double t0) {
   cfg.inertia_B << 3.6, 0.1, -0.2, 0.1, 3.3, 0.05, -0.2, 0.05, 0.75;  // full inertia exercises all terms
   cfg.weights.orientation = 3.0;
   cfg.weights.tilt = 7.0;  // differs from orientation: the derivatives must weight each component by its own
+  cfg.weights.tilt_open_floor = 11.0;  // ... and so does the open-floor tilt weight (one horizon of the two below)
   cfg.weights.com_xy = 2.0;
   prob->Init(cfg);
   core::ContactPlan plan = test::MakeWalkPlan(6);
   for (int c = 2; c < plan.count; ++c) plan.contact[static_cast<std::size_t>(c)].yaw = 0.3 * u(rng);  // turning
   SrbdState st = test::StandingState(plan, cfg, t0);
   EXPECT_EQ(BuildSchedule(plan, st, cfg, &prob->params()), core::Status::kOk);
+  prob->params().open_floor = t0 > 1.0;
   prob->Prepare();
   int slots = 0;
   for (const auto& sl : prob->params().slot) slots += sl.used ? 1 : 0;
@@ -181,6 +183,24 @@ TEST_P(SrbdProblemTest, HessianMatchesFiniteDifferencesOfTheLagrangianGradient) 
 
 // t0 = 0.3: double stance then the first swing; t0 = 1.13: mid-walk, node times off the gait grid.
 INSTANTIATE_TEST_SUITE_P(Horizons, SrbdProblemTest, ::testing::Values(0.3, 1.13));
+
+TEST(SrbdProblemTiltTest, OpenFloorChangesOnlyTheTiltWeight) {
+  // The same point with and without open_floor: the objectives differ by exactly
+  // (tilt_open_floor - tilt) * sum over nodes 1..N of (q_x^2 + q_y^2) (q_ref has no tilt), nothing else.
+  P prob;
+  Point pt = MakePoint(&prob, 3, 0.3);
+  ASSERT_FALSE(prob.params().open_floor);
+  const double off = prob.Objective(pt.x.data());
+  prob.params().open_floor = true;
+  const double on = prob.Objective(pt.x.data());
+  double tilt2 = 0.0;
+  for (int k = 1; k <= P::kN; ++k) {
+    const double* q = pt.x.data() + P::X(k) + P::kQ;
+    tilt2 += q[0] * q[0] + q[1] * q[1];
+  }
+  ASSERT_GT(tilt2, 1e-4);
+  EXPECT_NEAR(on - off, (11.0 - 7.0) * tilt2, 1e-9 * std::abs(off));
+}
 
 TEST(SrbdProblemStructureTest, LowerTriangleNoDuplicatesAndSizes) {
   P prob;
