@@ -771,6 +771,7 @@ core::Status Controller::Walk(const TickInput& in, core::JointCommandSet* cmd) n
     mpc::MpcInput input;
     input.state = SnapshotState(t);
     input.plan = planned_;
+    input.open_floor = in.obstacles == nullptr || in.obstacles->count == 0;  // nothing around (walking or not)
     const auto t0 = std::chrono::steady_clock::now();
     mpc_->Submit(input);
     tel_.mpc_call_us = MicrosSince(t0);

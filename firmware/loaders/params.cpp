@@ -196,6 +196,7 @@ void ApplyParamsYaml(const std::string& yaml, const std::string& origin, Control
     p->mpc.weights.com_height = m->Double("w_com_height", 0.0, 1e7, "", p->mpc.weights.com_height);
     p->mpc.weights.orientation = m->Double("w_orientation", 0.0, 1e7, "", p->mpc.weights.orientation);
     p->mpc.weights.tilt = m->Double("w_tilt", 0.0, 1e7, "", p->mpc.weights.tilt);
+    p->mpc.weights.tilt_open_floor = m->Double("w_tilt_open_floor", 0.0, 1e7, "", p->mpc.weights.tilt_open_floor);
     p->mpc.weights.ang_vel = m->Double("w_ang_vel", 0.0, 1e7, "", p->mpc.weights.ang_vel);
     p->mpc.solver.max_iter_warm = m->Int("max_iter_warm", 1, 100, p->mpc.solver.max_iter_warm);
     p->mpc.solver.cold_start_after_failures =

@@ -26,7 +26,8 @@ std::string ErrorOf(const std::string& yaml) {
 TEST(ParamsTest, OverridesApplyAndTheRestKeepsItsDefault) {
   const ControllerParams def = DefaultParams(test::Draco3());
   ControllerParams p = def;
-  ApplyParamsYaml("control: {rate_hz: 800}\nmpc: {max_iter_warm: 50, mu: 0.6, w_tilt: 900, cold_start_after_failures: 2}\n"
+  ApplyParamsYaml("control: {rate_hz: 800}\nmpc: {max_iter_warm: 50, mu: 0.6, w_tilt: 900, w_tilt_open_floor: 700,\n"
+                  "     cold_start_after_failures: 2}\n"
                   "planner: {rd_y_max_m: 0.35, whole_body: false}\nwbc: {com_kp: [10, 20, 30]}\n"
                   "estimator: {load_trust: true, trust_load_hi_n: 250}\n"
                   "detour: {enabled: false, clearance_m: 0.7, merge_overlapping: true}\nwait: {enabled: false, max_steps: 4}\n"
@@ -37,6 +38,7 @@ TEST(ParamsTest, OverridesApplyAndTheRestKeepsItsDefault) {
   EXPECT_EQ(p.mpc.solver.max_iter_warm, 50);
   EXPECT_DOUBLE_EQ(p.mpc.mu, 0.6);
   EXPECT_DOUBLE_EQ(p.mpc.weights.tilt, 900.0);
+  EXPECT_DOUBLE_EQ(p.mpc.weights.tilt_open_floor, 700.0);  // each tilt weight is its own key
   EXPECT_DOUBLE_EQ(p.mpc.weights.orientation, def.mpc.weights.orientation);  // the heading weight is its own key
   EXPECT_EQ(p.mpc.solver.cold_start_after_failures, 2);
   EXPECT_DOUBLE_EQ(p.planner.rd_y_max_m, 0.35);
@@ -100,6 +102,8 @@ TEST(ParamsTest, BadInputNamesTheFieldAndTheAllowedRange) {
   EXPECT_NE(via.find("capture.cop_x_m = 0.2 is out of range [0, 0.15] m"), std::string::npos) << via;
   const auto tilt = ErrorOf("mpc: {w_tilt: -1}\n");
   EXPECT_NE(tilt.find("mpc.w_tilt = -1 is out of range [0, 1e+07]"), std::string::npos) << tilt;
+  const auto open = ErrorOf("mpc: {w_tilt_open_floor: .nan}\n");
+  EXPECT_NE(open.find("mpc.w_tilt_open_floor"), std::string::npos) << open;
   const auto cold = ErrorOf("mpc: {cold_start_after_failures: 0}\n");
   EXPECT_NE(cold.find("mpc.cold_start_after_failures"), std::string::npos) << cold;
   const auto section = ErrorOf("mcp: {mu: 0.5}\n");

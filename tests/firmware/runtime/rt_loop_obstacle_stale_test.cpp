@@ -18,7 +18,8 @@ namespace {
 
 constexpr double kRate = 1000.0;
 
-/// One empty set ("nothing around") at the first Read(), fresh until loop time stale_at_s, stale from then on.
+/// One set at the first Read() (empty, "nothing around", unless `set` was given), fresh until loop time stale_at_s,
+/// stale from then on.
 class BoundedObstacleSource final : public hal::ObstacleSource {
  public:
   explicit BoundedObstacleSource(const hal::Clock& clock) : clock_(clock) {}
@@ -26,7 +27,7 @@ class BoundedObstacleSource final : public hal::ObstacleSource {
     ++reads;
     if (sent_) return core::Status::kWouldBlock;
     sent_ = true;
-    *out = core::ObstacleSet{};
+    *out = set;
     return core::Status::kOk;
   }
   void SetLoopEpoch(std::int64_t clock_ns) noexcept override {
@@ -40,6 +41,7 @@ class BoundedObstacleSource final : public hal::ObstacleSource {
   double age_s() const noexcept override { return LoopTime(); }  // measured at loop time 0
 
   double stale_at_s = 1e9;
+  core::ObstacleSet set{};
   std::int64_t epoch_ns = -1;
   int epoch_calls = 0, reads = 0, reads_before_epoch = -1;
 
@@ -154,6 +156,24 @@ TEST_F(RtLoopObstacleStaleTest, ASourceWithoutABoundChangesNothing) {
   EXPECT_EQ(StaleEvents(), 0);
   EXPECT_EQ(loop_->operator_stats().obstacles_stale, 0U);
   EXPECT_EQ(controller_.walk_status().phase, locomotion::WalkPhase::kWalking);
+}
+
+TEST_F(RtLoopObstacleStaleTest, TheMpcIsToldWhetherTheWalkIsOnTheOpenFloor) {
+  // Nothing around: every snapshot of the walk is marked open floor (the MPC's tilt_open_floor weight).
+  ASSERT_EQ(Run(1e9, source_.get()), 0);
+  ASSERT_GT(mpc_->submits(), 5U);
+  EXPECT_EQ(mpc_->open_floor_submits(), mpc_->submits());
+}
+
+TEST_F(RtLoopObstacleStaleTest, WithAnObstacleAroundTheMpcSnapshotsAreNotOpenFloor) {
+  // A sphere 3 m to the side, known from the start: no snapshot is open floor, standing (before the walk's start)
+  // or walking (the footstep planner in force).
+  source_->set.count = 1;
+  source_->set.obstacle[0].p_WO = core::Vec3(0.5, 3.0, 0.3);
+  source_->set.obstacle[0].size = core::Vec3(0.3, 0.0, 0.0);
+  ASSERT_EQ(Run(1e9, source_.get()), 0) << core::ToString(loop_->faults().first().id);
+  ASSERT_GT(mpc_->submits(), 5U);
+  EXPECT_EQ(mpc_->open_floor_submits(), 0U);
 }
 
 }  // namespace
