@@ -27,10 +27,7 @@ class StandingPlanClient final : public locomotion::MpcClient {
   explicit StandingPlanClient(double mass_kg, double dt_s) : mass_(mass_kg), dt_(dt_s) {}
   void Submit(const mpc::MpcInput& in) noexcept override {
     ++submits_;
-    if (in.open_floor) {
-      ++open_floor_submits_;
-      last_open_floor_t_ = in.state.t;
-    }
+    if (in.open_floor) ++open_floor_submits_;
     if (frozen) return;
     core::MpcPlan& p = plan_;
     p.seq = ++seq_;
@@ -64,7 +61,6 @@ class StandingPlanClient final : public locomotion::MpcClient {
   int last_iterations() const noexcept override { return 1; }
   std::uint64_t submits() const noexcept { return submits_; }
   std::uint64_t open_floor_submits() const noexcept { return open_floor_submits_; }  ///< MpcInput::open_floor set
-  double last_open_floor_t() const noexcept { return last_open_floor_t_; }  ///< of the last such submit (-1: none)
 
   bool frozen = false;  ///< stop publishing (the plan goes stale)
 
@@ -72,7 +68,6 @@ class StandingPlanClient final : public locomotion::MpcClient {
   double mass_, dt_;
   core::MpcPlan plan_{};
   std::uint64_t seq_ = 0, submits_ = 0, open_floor_submits_ = 0;
-  double last_open_floor_t_ = -1.0;
 };
 
 /// One tick as the observer saw it (after the HAL write).
