@@ -593,6 +593,7 @@ int Main(int argc, char** argv) {
   j.Number("lateral_margin_max_m", controller.telemetry().capture_lateral_max_m);
   j.Integer("viability_moves", static_cast<long long>(controller.telemetry().capture_viability));
   j.Number("viability_max_m", controller.telemetry().capture_viability_max_m);
+  j.Integer("viability_advances", static_cast<long long>(controller.telemetry().capture_viability_advances));
   j.EndObject();
   // Goal walks: touchdowns whose footsteps went around a standing obstacle, and the route's side changes.
   j.BeginObject("detour");

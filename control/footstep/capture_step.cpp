@@ -192,32 +192,45 @@ Eigen::Vector2d BestDcmDouble(const CaptureParams& p, const core::Contact& a, co
 
 }  // namespace
 
-ViabilityResult AdjustForViability(const CaptureParams& p, double t, const Eigen::Vector2d& xi,
-                                   core::ContactPlan* plan) noexcept {
-  ViabilityResult out;
-  if (plan == nullptr || !p.viability || !xi.allFinite() || !std::isfinite(t) || !(p.omega > 0.0)) return out;
-  int j = NextTouchdown(t, *plan);
+namespace {
+
+// The DCM viability check of contact `contact` (the plan's next touchdown), as AdjustForViability describes it: the
+// foothold shift that puts the predicted DCM on the box edge (clamped into reach), and how far outside the box the
+// DCM stays with the shifted foothold on the sole's outer side (away from the other foot) [m]. contact -1: nothing to
+// check (no next touchdown, too close to it, no stance sole).
+struct ViabilityCheck {
+  int contact = -1;
+  Eigen::Vector2d foothold = Eigen::Vector2d::Zero();  // the moved foothold
+  Eigen::Vector2d shift = Eigen::Vector2d::Zero();     // foothold - its former position
+  double residual_outward = 0.0;  // ... of it away from the other foot [m]
+};
+
+ViabilityCheck CheckViability(const CaptureParams& p, double t, const Eigen::Vector2d& xi,
+                              const core::ContactPlan& plan) noexcept {
+  ViabilityCheck out;
+  const int j = NextTouchdown(t, plan);
   if (j < 1) return out;
   // The sole carrying the robot until contact j lands: the other foot's standing contact.
-  const std::uint8_t swing_foot = plan->contact[static_cast<std::size_t>(j)].foot;
-  const int s0 = core::StandingContact(*plan, swing_foot == core::kLeft ? core::kRight : core::kLeft, t, kEps);
+  const std::uint8_t swing_foot = plan.contact[static_cast<std::size_t>(j)].foot;
+  const int s0 = core::StandingContact(plan, swing_foot == core::kLeft ? core::kRight : core::kLeft, t, kEps);
   if (s0 < 0) return out;
-  const core::Contact* stance = &plan->contact[static_cast<std::size_t>(s0)];
-  core::Contact& c = plan->contact[static_cast<std::size_t>(j)];
+  const core::Contact* stance = &plan.contact[static_cast<std::size_t>(s0)];
+  core::Contact c = plan.contact[static_cast<std::size_t>(j)];
   // A swing this close to touchdown lands as planned; the pendulum's prediction through it and the double stance
   // after it is too weak to act on (it lies outside the box in the undisturbed walk).
   if (c.t_touchdown - t < p.min_lead_s) return out;
   double t_from = t;
   Eigen::Vector2d dcm = xi;
-  const int f0 = core::StandingContact(*plan, swing_foot, t, kEps);
+  const int f0 = core::StandingContact(plan, swing_foot, t, kEps);
   if (f0 >= 0) {
     // Double stance: until the swing foot lifts off, the centre of pressure may lie anywhere between the soles.
-    const core::Contact& a = plan->contact[static_cast<std::size_t>(f0)];
+    const core::Contact& a = plan.contact[static_cast<std::size_t>(f0)];
     if (!std::isfinite(a.t_liftoff)) return out;
     dcm = BestDcmDouble(p, a, *stance, dcm, a.t_liftoff - t, stance->p_WS.head<2>());
     t_from = a.t_liftoff;
   }
   if (c.t_touchdown <= t_from) return out;
+  out.contact = j;
   const Eigen::Vector2d pc = c.p_WS.head<2>();
   const Eigen::Vector2d at =
       BestDcm(p, stance->p_WS.head<2>(), SoleAxes(*stance), dcm, Growth(p, c.t_touchdown - t_from), pc);
@@ -229,13 +242,71 @@ ViabilityResult AdjustForViability(const CaptureParams& p, double t, const Eigen
   // The sole moves so that `at` is on the box edge: pc + R (d - inside).
   c.p_WS.head<2>() = pc + R * (d - inside);
   const double yaw = c.yaw;
-  (void)ClampToReach(p.reach, plan->contact[static_cast<std::size_t>(j - 1)], &c);
+  (void)ClampToReach(p.reach, plan.contact[static_cast<std::size_t>(j - 1)], &c);
   c.yaw = yaw;
-  out.shift = c.p_WS.head<2>() - pc;
-  if (out.shift.squaredNorm() <= 0.0) return out;
-  out.contact = j;
-  for (int k = j + 1; k < plan->count; ++k) plan->contact[static_cast<std::size_t>(k)].p_WS.head<2>() += out.shift;
+  out.foothold = c.p_WS.head<2>();
+  out.shift = out.foothold - pc;
+  const Eigen::Vector2d d_moved = R.transpose() * (at - c.p_WS.head<2>());
+  out.residual_outward = std::max(d_moved.y() - hi.y(), 0.0);
+  return out;
+}
+
+// Puts the checked contact on its moved foothold and moves every contact after it by the same shift.
+void Apply(const ViabilityCheck& v, core::ContactPlan* plan) noexcept {
+  plan->contact[static_cast<std::size_t>(v.contact)].p_WS.head<2>() = v.foothold;
+  for (int k = v.contact + 1; k < plan->count; ++k) plan->contact[static_cast<std::size_t>(k)].p_WS.head<2>() += v.shift;
+}
+
+}  // namespace
+
+ViabilityResult AdjustForViability(const CaptureParams& p, double t, const Eigen::Vector2d& xi,
+                                   core::ContactPlan* plan) noexcept {
+  ViabilityResult out;
+  if (plan == nullptr || !p.viability || !xi.allFinite() || !std::isfinite(t) || !(p.omega > 0.0)) return out;
+  const ViabilityCheck v = CheckViability(p, t, xi, *plan);
+  if (v.contact < 0 || v.shift.squaredNorm() <= 0.0) return out;
+  out.contact = v.contact;
+  out.shift = v.shift;
+  Apply(v, plan);
   ++plan->seq;
+  return out;
+}
+
+ViabilityResult AdjustTimingForViability(const CaptureParams& params, double t, const Eigen::Vector2d& xi,
+                                         core::ContactPlan* plan) noexcept {
+  CaptureParams p = params;  // the timing check's box and centre-of-pressure range
+  p.viability_outside_m = params.timing_outside_m;
+  p.cop_y_m = params.timing_cop_y_m;
+  ViabilityResult out;
+  if (plan == nullptr || !xi.allFinite() || !std::isfinite(t) || !(p.omega > 0.0) || p.max_advance_nodes < 1 ||
+      !(p.node_s > 0.0))
+    return out;
+  const ViabilityCheck v0 = CheckViability(p, t, xi, *plan);
+  if (v0.contact < 0 || !(v0.residual_outward > p.min_gain_m)) return out;
+  core::ContactPlan cand{};
+  core::ContactPlan best{};
+  ViabilityCheck vb;
+  int best_k = 0;
+  for (int k = 1; k <= p.max_advance_nodes; ++k) {
+    cand = *plan;
+    if (!Advance(p, t, t, k * p.node_s, &cand)) break;  // every bound only tightens with the advance
+    const ViabilityCheck v = CheckViability(p, t, xi, cand);
+    if (v.contact != v0.contact) break;  // the touchdown came inside min_lead_s
+    if (best_k == 0 || v.residual_outward < vb.residual_outward) {
+      best_k = k;
+      vb = v;
+      best = cand;
+    }
+  }
+  if (best_k == 0 || !(vb.residual_outward <= v0.residual_outward - p.min_gain_m)) return out;
+  const std::uint32_t seq = plan->seq;
+  *plan = best;
+  plan->seq = seq;
+  if (vb.shift.squaredNorm() > 0.0) Apply(vb, plan);
+  plan->seq = seq + 1;
+  out.contact = vb.contact;
+  out.shift = vb.shift;
+  out.advance_s = best_k * p.node_s;
   return out;
 }
 

@@ -58,6 +58,17 @@ struct CaptureParams {
   /// Also on the open floor (no obstacles: the capture-footholds rule above acts there). Off: measured on, the push
   /// map rose from 45 to 50 cells >= 8 N s, but the goal walk 4 m behind the robot ended 0.057 m from its goal (README).
   bool viability_open_floor = false;
+  /// On the open floor, at every MPC snapshot: step timing for viability (AdjustTimingForViability), an earlier
+  /// touchdown when the reach leaves the DCM predicted at the next one outside its box.
+  bool viability_timing = true;
+  /// The timing check's box and centre of pressure differ from the foothold rule's in two fields, and it looks at
+  /// the box's outer side only (the DCM away from the other foot: a push the reach cannot follow; the inner side is
+  /// loose for the pendulum, and the undisturbed walk's first step crosses it). Across the sole the centre of
+  /// pressure stays on the sole's centre line, as in the MPC's line contact (two points along the sole): the
+  /// foothold rule's 5 cm either side, grown by the pendulum over half a second, would take 0.2 m off a lateral
+  /// error. Chosen on the push map's 8 weakest cells at 8 N s (the tuning grid; none survives without the rule).
+  double timing_outside_m = 0.03;  ///< the DCM may be this far outside the landing sole [m]
+  double timing_cop_y_m = 0.0;     ///< centre-of-pressure range across the stance sole [m]
   double viability_back_m = 0.10;     ///< the DCM may be this far behind the landing sole's centre [m]
   double viability_front_m = 0.06;    ///< ... this far ahead [m]
   double viability_inside_m = 0.30;   ///< ... this far toward the other foot [m]
@@ -70,6 +81,7 @@ struct CaptureParams {
 struct ViabilityResult {
   int contact = -1;                                 ///< the contact moved (-1: none)
   Eigen::Vector2d shift = Eigen::Vector2d::Zero();  ///< its shift (the contacts after it moved by the same) [m]
+  double advance_s = 0.0;  ///< AdjustTimingForViability: how much earlier the events from now on come [s]
 };
 
 /// DCM viability: when the next contact of `plan` to touch down lands after t + min_lead_s, predicts the DCM at its
@@ -80,6 +92,16 @@ struct ViabilityResult {
 /// `reach` of the contact before (the heading is kept). plan->seq is bumped when anything moved. @rt safe
 ViabilityResult AdjustForViability(const CaptureParams& p, double t, const Eigen::Vector2d& xi,
                                    core::ContactPlan* plan) noexcept;
+
+/// Step timing for DCM viability: when AdjustForViability's foothold, clamped into `reach`, still leaves the DCM
+/// predicted at the next touchdown beyond the landing sole's outer side (timing_outside_m away from the other foot)
+/// by more than min_gain_m, every contact event after t comes earlier by k = 1 .. max_advance_nodes nodes (the
+/// bounds of AdjustForCapture's advance) and the k leaving the DCM nearest that side is taken when it beats no
+/// advance by min_gain_m, with its foothold shift (the contacts after it moved by the same). The earlier touchdown
+/// meets a smaller DCM error. The centre of pressure's range across the sole is timing_cop_y_m (the other bounds are
+/// the foothold rule's); p.viability is not consulted. plan->seq is bumped when anything moved. @rt safe
+ViabilityResult AdjustTimingForViability(const CaptureParams& p, double t, const Eigen::Vector2d& xi,
+                                         core::ContactPlan* plan) noexcept;
 
 /// The DCM (x-y, W) an MPC plan predicts at the touchdown of contact `contact` of the contact plan.
 struct PredictedDcm {

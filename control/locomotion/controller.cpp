@@ -571,6 +571,16 @@ void Controller::AdjustForCapture(double t) noexcept {
   }
   const Eigen::Vector2d xi = data_.com_position().head<2>() + data_.com_velocity().head<2>() / p_.capture.omega;
   const footstep::CaptureResult r = footstep::AdjustForCapture(p_.capture, t, xi - ref_xi_, &nominal_);
+  if (p_.capture.viability_timing) {
+    // The DCM error against the MPC's reference fades as the MPC re-plans from the pushed state; the pendulum's
+    // prediction from the measured DCM does not: an earlier touchdown when the reach leaves it outside the box.
+    const footstep::ViabilityResult v = footstep::AdjustTimingForViability(p_.capture, t, xi, &nominal_);
+    if (v.advance_s > 0.0) {
+      ++tel_.capture_viability_advances;
+      tel_.capture_advance_max_s = std::max(tel_.capture_advance_max_s, v.advance_s);
+      planned_ = nominal_;
+    }
+  }
   if (r.adjusted == 0) return;
   ++tel_.capture_adjustments;
   tel_.capture_shift_max_m = std::max(tel_.capture_shift_max_m, r.first_shift.norm());

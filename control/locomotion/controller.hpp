@@ -83,6 +83,7 @@ struct Telemetry {
   double capture_lateral_max_m = 0.0;     ///< its largest shift [m]
   std::uint32_t capture_viability = 0;    ///< MPC snapshots at whose tick the DCM viability rule moved a foothold
   double capture_viability_max_m = 0.0;   ///< its largest shift [m]
+  std::uint32_t capture_viability_advances = 0;  ///< snapshots whose touchdowns came earlier for viability
 };
 
 class Controller {

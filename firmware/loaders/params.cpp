@@ -243,6 +243,9 @@ void ApplyParamsYaml(const std::string& yaml, const std::string& origin, Control
     p->capture.lateral_horizon_s = c->Double("lateral_horizon_s", 0.1, 1.5, "s", p->capture.lateral_horizon_s);
     p->capture.viability = c->Bool("viability", p->capture.viability);
     p->capture.viability_open_floor = c->Bool("viability_open_floor", p->capture.viability_open_floor);
+    p->capture.viability_timing = c->Bool("viability_timing", p->capture.viability_timing);
+    p->capture.timing_outside_m = c->Double("timing_outside_m", 0.0, 0.5, "m", p->capture.timing_outside_m);
+    p->capture.timing_cop_y_m = c->Double("timing_cop_y_m", 0.0, 0.1, "m", p->capture.timing_cop_y_m);
     p->capture.viability_back_m = c->Double("viability_back_m", 0.0, 0.5, "m", p->capture.viability_back_m);
     p->capture.viability_front_m = c->Double("viability_front_m", 0.0, 0.5, "m", p->capture.viability_front_m);
     p->capture.viability_inside_m = c->Double("viability_inside_m", 0.0, 0.5, "m", p->capture.viability_inside_m);

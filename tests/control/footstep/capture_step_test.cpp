@@ -6,7 +6,10 @@
 // double-stance bounds, leaving less error; an error the footholds absorb leaves the timing alone. DCM viability:
 // a walking DCM moves nothing; one falling behind pulls the next foothold back until its best-case DCM (checked
 // against a numerical integration of the pendulum) is on the box edge, within the reach; a double stance counts both
-// soles; a swing about to land, the option off and bad input move nothing.
+// soles; a swing about to land, the option off and bad input move nothing. Step timing for viability: a walking DCM
+// changes nothing; a push the reach cannot take brings every later event earlier by whole nodes, within the swing
+// bounds, and the DCM (integrated numerically) meets the earlier foothold nearer; a DCM beyond the inner side, the
+// bounds and bad input change nothing.
 #include "control/footstep/capture_step.hpp"
 
 #include <gtest/gtest.h>
@@ -322,6 +325,103 @@ TEST(CaptureStep, ViabilityIgnoresASwingAboutToLandAndBadInput) {
   EXPECT_EQ(AdjustForViability(p, 2.0, Eigen::Vector2d(0.0, 0.1), nullptr).contact, -1);
   EXPECT_EQ(plan.seq, before.seq);
   EXPECT_EQ(plan.contact[3].p_WS, before.contact[3].p_WS);
+}
+
+// ---- Step timing for viability (AdjustTimingForViability): single stance on contact 2 (left, y = 0.1) at t = 2.0,
+// the right foot in the air since 1.9, landing at 2.5 (contact 3).
+
+TEST(CaptureStep, ViabilityTimingLeavesAWalkingDcmAlone) {
+  core::ContactPlan plan = Walk();
+  const core::ContactPlan before = plan;
+  const CaptureParams p;
+  const Eigen::Vector2d ps(0.2, 0.1), at(0.37, -0.05);  // as in ViabilityLeavesAWalkingDcmAlone
+  const ViabilityResult r = AdjustTimingForViability(p, 2.0, ps + (at - ps) * std::exp(-p.omega * 0.5), &plan);
+  EXPECT_EQ(r.advance_s, 0.0);
+  EXPECT_EQ(plan.seq, before.seq);
+  for (int j = 0; j < plan.count; ++j) {
+    EXPECT_EQ(plan.contact[static_cast<std::size_t>(j)].t_touchdown, before.contact[static_cast<std::size_t>(j)].t_touchdown);
+    EXPECT_EQ(plan.contact[static_cast<std::size_t>(j)].p_WS, before.contact[static_cast<std::size_t>(j)].p_WS);
+  }
+}
+
+TEST(CaptureStep, APushTowardTheSwingFootBeyondTheReachBringsItsTouchdownEarlier) {
+  const CaptureParams p;
+  const double t = 2.0;
+  const Eigen::Vector2d xi(0.25, -0.05);  // 0.15 m right of the stance sole: pushed toward the swinging right foot
+  // Timing fixed, the foothold rule with the timing check's box: the reach (0.45 m from the left foot) leaves the DCM
+  // far outside the right foot at 2.5 (the pendulum on the sole's centre line grows 0.15 m by e^(0.5 omega) = 5.2).
+  CaptureParams fixed = p;
+  fixed.viability_outside_m = p.timing_outside_m;
+  fixed.cop_y_m = p.timing_cop_y_m;
+  core::ContactPlan held = Walk();
+  ASSERT_EQ(AdjustForViability(fixed, t, xi, &held).contact, 3);
+  const double out_fixed = -(Integrate(p.omega, xi, Eigen::Vector2d(0.2, 0.1), 0.5).y() - held.contact[3].p_WS.y());
+  EXPECT_GT(out_fixed, 0.2);
+
+  core::ContactPlan plan = Walk();
+  const core::ContactPlan before = plan;
+  const ViabilityResult r = AdjustTimingForViability(p, t, xi, &plan);
+  ASSERT_EQ(r.contact, 3);
+  ASSERT_GT(r.advance_s, 0.0);
+  const double k = r.advance_s / p.node_s;
+  EXPECT_NEAR(k, std::round(k), 1e-9);  // whole MPC nodes
+  EXPECT_LE(std::round(k), p.max_advance_nodes);
+  EXPECT_GT(plan.seq, before.seq);
+  // Every event after t comes earlier by the same; the swing stays above its minimum.
+  for (int j = 0; j < plan.count; ++j) {
+    const core::Contact &a = before.contact[static_cast<std::size_t>(j)], &b = plan.contact[static_cast<std::size_t>(j)];
+    EXPECT_DOUBLE_EQ(b.t_touchdown, a.t_touchdown > t ? a.t_touchdown - r.advance_s : a.t_touchdown) << j;
+    if (std::isfinite(a.t_liftoff)) {
+      EXPECT_DOUBLE_EQ(b.t_liftoff, a.t_liftoff > t ? a.t_liftoff - r.advance_s : a.t_liftoff) << j;
+    }
+  }
+  EXPECT_GE(plan.contact[3].t_touchdown - plan.contact[1].t_liftoff, p.min_swing_s - 1e-9);
+  EXPECT_NEAR(ReachViolation(p.reach, plan.contact[2], plan.contact[3]), 0.0, 1e-9);
+  // At the earlier touchdown the DCM (integrated numerically, the centre of pressure on the sole's centre line)
+  // lies within timing_outside_m of the moved foot, or far nearer it than with the timing fixed.
+  const double tau = plan.contact[3].t_touchdown - t;
+  const double out = -(Integrate(p.omega, xi, Eigen::Vector2d(0.2, 0.1), tau).y() - plan.contact[3].p_WS.y());
+  EXPECT_LT(out, std::max(p.timing_outside_m + 1e-3, out_fixed - 0.1));
+  EXPECT_LT(out, out_fixed - p.min_gain_m);
+  for (int j = 4; j < plan.count; ++j)  // the contacts after it move with it
+    EXPECT_NEAR(((plan.contact[static_cast<std::size_t>(j)].p_WS - before.contact[static_cast<std::size_t>(j)].p_WS)
+                     .head<2>() - r.shift).norm(), 0.0, 1e-12) << j;
+}
+
+TEST(CaptureStep, ViabilityTimingLooksAtTheOuterSideOnly) {
+  // A DCM heading left, away from the landing right foot (0.05 m left of the stance sole): the foothold rule finds it
+  // beyond the box's inner side, the timing rule leaves it (an earlier touchdown would not bring it nearer).
+  const CaptureParams p;
+  const Eigen::Vector2d xi(0.3, 0.15);
+  core::ContactPlan moved = Walk();
+  CaptureParams fixed = p;
+  fixed.cop_y_m = p.timing_cop_y_m;
+  ASSERT_EQ(AdjustForViability(fixed, 2.0, xi, &moved).contact, 3);
+  core::ContactPlan plan = Walk();
+  const core::ContactPlan before = plan;
+  EXPECT_EQ(AdjustTimingForViability(p, 2.0, xi, &plan).advance_s, 0.0);
+  EXPECT_EQ(plan.seq, before.seq);
+  EXPECT_EQ(plan.contact[3].t_touchdown, before.contact[3].t_touchdown);
+  EXPECT_EQ(plan.contact[3].p_WS, before.contact[3].p_WS);
+}
+
+TEST(CaptureStep, ViabilityTimingKeepsTheSwingBoundsAndIgnoresBadInput) {
+  const Eigen::Vector2d xi(0.25, -0.05);
+  core::ContactPlan plan = Walk();
+  const core::ContactPlan before = plan;
+  CaptureParams p;
+  p.min_swing_s = 0.6;  // the swing 1.9 -> 2.5 is already this short: no advance is allowed
+  EXPECT_EQ(AdjustTimingForViability(p, 2.0, xi, &plan).advance_s, 0.0);
+  p = CaptureParams{};
+  p.max_advance_nodes = 0;
+  EXPECT_EQ(AdjustTimingForViability(p, 2.0, xi, &plan).advance_s, 0.0);
+  p = CaptureParams{};
+  EXPECT_EQ(AdjustTimingForViability(p, 2.0, Eigen::Vector2d(NAN, 0.0), &plan).advance_s, 0.0);
+  EXPECT_EQ(AdjustTimingForViability(p, NAN, xi, &plan).advance_s, 0.0);
+  EXPECT_EQ(AdjustTimingForViability(p, 2.0, xi, nullptr).advance_s, 0.0);
+  EXPECT_EQ(AdjustTimingForViability(p, 2.5 - 0.5 * p.min_lead_s, xi, &plan).advance_s, 0.0);  // about to land
+  EXPECT_EQ(plan.seq, before.seq);
+  EXPECT_EQ(plan.contact[3].t_touchdown, before.contact[3].t_touchdown);
 }
 
 }  // namespace

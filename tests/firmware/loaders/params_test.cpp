@@ -32,7 +32,8 @@ TEST(ParamsTest, OverridesApplyAndTheRestKeepsItsDefault) {
                   "estimator: {load_trust: true, trust_load_hi_n: 250}\n"
                   "detour: {enabled: false, clearance_m: 0.7, merge_overlapping: true}\nwait: {enabled: false, max_steps: 4}\n"
                   "gait: {swing_retarget_accel_mps2: 35, swing_mpc_foothold_check: false}\ngoal_walk: {sideways_out_m: 0.1}\n"
-                  "capture: {viability: true, viability_open_floor: true, viability_back_m: 0.12, cop_y_m: 0.04}\n",
+                  "capture: {viability: true, viability_open_floor: true, viability_back_m: 0.12, cop_y_m: 0.04,\n"
+                  "          viability_timing: false, timing_cop_y_m: 0.02}\n",
                   "p.yaml", &p);
   EXPECT_DOUBLE_EQ(p.rate_hz, 800.0);
   EXPECT_EQ(p.mpc.solver.max_iter_warm, 50);
@@ -70,6 +71,10 @@ TEST(ParamsTest, OverridesApplyAndTheRestKeepsItsDefault) {
   EXPECT_DOUBLE_EQ(p.capture.viability_back_m, 0.12);
   EXPECT_DOUBLE_EQ(p.capture.cop_y_m, 0.04);
   EXPECT_DOUBLE_EQ(p.capture.viability_front_m, def.capture.viability_front_m);
+  EXPECT_TRUE(def.capture.viability_timing);
+  EXPECT_FALSE(p.capture.viability_timing);
+  EXPECT_DOUBLE_EQ(p.capture.timing_cop_y_m, 0.02);  // the timing check's own centre-of-pressure range
+  EXPECT_DOUBLE_EQ(p.capture.timing_outside_m, def.capture.timing_outside_m);
   // Untouched fields of the same sections.
   EXPECT_DOUBLE_EQ(p.planner.rd_y_min_m, def.planner.rd_y_min_m);
   EXPECT_DOUBLE_EQ(p.planner.d_th_m, def.planner.d_th_m);
@@ -100,6 +105,8 @@ TEST(ParamsTest, BadInputNamesTheFieldAndTheAllowedRange) {
   EXPECT_NE(type.find("mpc.max_iter_warm must be an integer in [1, 100]"), std::string::npos) << type;
   const auto via = ErrorOf("capture: {cop_x_m: 0.2}\n");
   EXPECT_NE(via.find("capture.cop_x_m = 0.2 is out of range [0, 0.15] m"), std::string::npos) << via;
+  const auto timing = ErrorOf("capture: {timing_outside_m: 0.6}\n");
+  EXPECT_NE(timing.find("capture.timing_outside_m = 0.6 is out of range [0, 0.5] m"), std::string::npos) << timing;
   const auto tilt = ErrorOf("mpc: {w_tilt: -1}\n");
   EXPECT_NE(tilt.find("mpc.w_tilt = -1 is out of range [0, 1e+07]"), std::string::npos) << tilt;
   const auto open = ErrorOf("mpc: {w_tilt_open_floor: .nan}\n");
