@@ -202,7 +202,7 @@ struct ViabilityCheck {
   int contact = -1;
   Eigen::Vector2d foothold = Eigen::Vector2d::Zero();  // the moved foothold
   Eigen::Vector2d shift = Eigen::Vector2d::Zero();     // foothold - its former position
-  double residual_outward = 0.0;  // ... of it away from the other foot [m]
+  double residual_outward = 0.0;  // how far beyond the box's outer side the DCM stays [m]
 };
 
 ViabilityCheck CheckViability(const CaptureParams& p, double t, const Eigen::Vector2d& xi,
@@ -300,8 +300,7 @@ ViabilityResult AdjustTimingForViability(const CaptureParams& params, double t, 
   }
   if (best_k == 0 || !(vb.residual_outward <= v0.residual_outward - p.min_gain_m)) return out;
   const std::uint32_t seq = plan->seq;
-  *plan = best;
-  plan->seq = seq;
+  *plan = best;  // the advanced timing
   if (vb.shift.squaredNorm() > 0.0) Apply(vb, plan);
   plan->seq = seq + 1;
   out.contact = vb.contact;

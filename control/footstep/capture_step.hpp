@@ -59,7 +59,7 @@ struct CaptureParams {
   /// map rose from 45 to 50 cells >= 8 N s, but the goal walk 4 m behind the robot ended 0.057 m from its goal (README).
   bool viability_open_floor = false;
   /// On the open floor, at every MPC snapshot: step timing for viability (AdjustTimingForViability), an earlier
-  /// touchdown when the reach leaves the DCM predicted at the next one outside its box.
+  /// touchdown when the reach leaves the DCM predicted at the next one beyond the landing sole's outer side.
   bool viability_timing = true;
   /// The timing check's box and centre of pressure differ from the foothold rule's in two fields, and it looks at
   /// the box's outer side only (the DCM away from the other foot: a push the reach cannot follow; the inner side is

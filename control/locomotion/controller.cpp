@@ -573,7 +573,8 @@ void Controller::AdjustForCapture(double t) noexcept {
   const footstep::CaptureResult r = footstep::AdjustForCapture(p_.capture, t, xi - ref_xi_, &nominal_);
   if (p_.capture.viability_timing) {
     // The DCM error against the MPC's reference fades as the MPC re-plans from the pushed state; the pendulum's
-    // prediction from the measured DCM does not: an earlier touchdown when the reach leaves it outside the box.
+    // prediction from the measured DCM does not: an earlier touchdown when the reach leaves it beyond the landing
+    // sole's outer side.
     const footstep::ViabilityResult v = footstep::AdjustTimingForViability(p_.capture, t, xi, &nominal_);
     if (v.advance_s > 0.0) {
       ++tel_.capture_viability_advances;
