@@ -719,7 +719,8 @@ core::Status Controller::Walk(const TickInput& in, core::JointCommandSet* cmd) n
   // plan stands.
   tel_.planner_reply = false;
   tel_.planner_stale_reply = false;
-  planner_in_force_ = walking_ && in.obstacles != nullptr && in.obstacles->count > 0;
+  const bool obstacles_in_view = in.obstacles != nullptr && in.obstacles->count > 0;
+  planner_in_force_ = walking_ && obstacles_in_view;
   if (planner_in_force_) obstacles_ = *in.obstacles;
   else obstacles_.count = 0;
   if (planner_in_force_) {
@@ -782,7 +783,7 @@ core::Status Controller::Walk(const TickInput& in, core::JointCommandSet* cmd) n
     mpc::MpcInput input;
     input.state = SnapshotState(t);
     input.plan = planned_;
-    input.open_floor = in.obstacles == nullptr || in.obstacles->count == 0;  // nothing around (walking or not)
+    input.open_floor = !obstacles_in_view;  // nothing around (walking or not)
     const auto t0 = std::chrono::steady_clock::now();
     mpc_->Submit(input);
     tel_.mpc_call_us = MicrosSince(t0);
