@@ -245,6 +245,9 @@ std::string Digest(const CampaignSpec& spec) {
                            c.start_distance_m})
       os << ' ' << r.lo << ' ' << r.hi;
     os << ' ' << c.goal_clearance_m;
+    if (c.push_impulse_ns.hi > 0.0)  // campaigns without pushes keep their former identity
+      os << " push " << c.push_impulse_ns.lo << ' ' << c.push_impulse_ns.hi << ' ' << c.push_time_s.lo << ' '
+         << c.push_time_s.hi << ' ' << c.push_duration_s;
   } else {
     const PushCampaign& p = spec.push;
     os << p.phases << ' ' << p.directions << ' ' << p.duration_s << ' ' << p.impulse_ns.lo << ' ' << p.impulse_ns.hi
@@ -595,6 +598,14 @@ std::string ObstacleRunBlock(int i, std::uint64_t seed, const Scenario& s, const
   }
   j.EndArray();
   if (s.walk.goal) j.Numbers("goal", {s.walk.goal->x(), s.walk.goal->y(), s.walk.goal->z()});
+  for (const PushSpec& p : s.pushes) {
+    const double heading = std::atan2(p.force_n.y(), p.force_n.x()) - s.walk.heading_rad;
+    j.BeginObject("push")
+        .Number("at_s", p.at_s)
+        .Number("impulse_ns", p.force_n.norm() * p.duration_s)
+        .Number("direction_deg", std::remainder(heading, 2.0 * M_PI) * 180.0 / M_PI)
+        .EndObject();
+  }
   j.Number("duration_s", s.duration_s);
   j.String("outcome", o.outcome).Bool("success", o.outcome == "success").Bool("fell", o.fell).Bool("contact", o.contact);
   if (o.first_fault.empty()) j.Raw("first_fault", "null");
@@ -1098,8 +1109,16 @@ CampaignSpec LoadCampaignFile(const std::string& path, int depth) {
       c.stop_offset_m = ReadRange(o, "stop_offset_m", -2.0, 2.0, "m", c.stop_offset_m);
       c.start_distance_m = ReadRange(o, "start_distance_m", 0.5, 20.0, "m", c.start_distance_m);
       c.goal_clearance_m = o.Double("goal_clearance_m", 0.0, 5.0, "m", c.goal_clearance_m);
+      c.push_impulse_ns = ReadRange(o, "push_impulse_ns", 0.0, 200.0, "N s", c.push_impulse_ns);
+      c.push_time_s = ReadRange(o, "push_time_s", 0.0, 600.0, "s", c.push_time_s);
+      c.push_duration_s = o.Double("push_duration_s", 0.01, 2.0, "s", c.push_duration_s);
       o.Finish();
     }
+    const ObstacleCampaign& c = s.obstacles;
+    if (c.push_impulse_ns.hi > 0.0 && c.push_time_s.hi + c.push_duration_s >= s.base.duration_s)
+      throw core::ConfigError(top.Where("obstacles") + ".push_time_s = [" + JNum(c.push_time_s.lo) + ", " +
+                              JNum(c.push_time_s.hi) + "] s: a push must end before the run's " +
+                              JNum(s.base.duration_s) + " s");
     top.OptionalMap("push");
   } else {
     std::optional<YamlMap> pm = extends ? top.OptionalMap("push") : std::optional<YamlMap>(top.Map("push"));
@@ -1186,6 +1205,13 @@ Scenario GenerateObstacleRun(const CampaignSpec& spec, int i) {
     prev_r = r;
   }
   if (s.walk.goal && c.goal_clearance_m > 0.0) ClearGoal(c.goal_clearance_m, fwd, &s);
+  if (c.push_impulse_ns.hi > 0.0) {
+    const double impulse = rng.Uniform(c.push_impulse_ns);
+    const double at = rng.Uniform(c.push_time_s);
+    const double a = h + rng.Uniform(Range{-M_PI, M_PI});  // relative to the walking direction
+    const double f = impulse / c.push_duration_s;
+    s.pushes = {PushSpec{at, core::Vec3(f * std::cos(a), f * std::sin(a), 0.0), c.push_duration_s}};
+  }
   return s;
 }
 

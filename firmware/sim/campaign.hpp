@@ -32,6 +32,12 @@ struct ObstacleCampaign {
   /// distance + 0.22 m to approach), so that a sphere stopping on the goal does not make the run unreachable by
   /// construction; the duration grows by the steps the longer walk needs. 0: the goal stays where the base has it.
   double goal_clearance_m = 0.8;
+  /// A push per run while walking among the obstacles (0 0: none): impulse drawn from push_impulse_ns, start from
+  /// push_time_s, direction uniform around the walking direction, on the torso for push_duration_s. Drawn after the
+  /// obstacles, so a campaign with pushes has the scenes of the same campaign without.
+  Range push_impulse_ns{0.0, 0.0};
+  Range push_time_s{2.0, 8.0};
+  double push_duration_s = 0.1;
 };
 
 struct PushCampaign {

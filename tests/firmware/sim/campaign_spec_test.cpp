@@ -1,8 +1,11 @@
 // SPDX-License-Identifier: MIT
 // Campaign files: `extends:` (another campaign's parameters with this file's keys on top) and its errors; the
-// held-out and reference campaigns resolve to obstacles.yaml's parameters with their own seed and run count.
+// held-out and reference campaigns resolve to obstacles.yaml's parameters with their own seed and run count; the
+// push campaign has obstacles.yaml's scenes with one push each inside its ranges, and bad push ranges are refused.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -125,6 +128,58 @@ TEST(CampaignFilesTest, TheWideTuningCampaignIsTheWideOneWithAnotherSeed) {
   EXPECT_EQ(t.obstacles.radius_m.hi, w.obstacles.radius_m.hi);
   EXPECT_EQ(t.obstacles.speed_mps.hi, w.obstacles.speed_mps.hi);
   EXPECT_EQ(t.obstacles.stop_offset_m.lo, w.obstacles.stop_offset_m.lo);
+}
+
+TEST(CampaignFilesTest, ThePushCampaignHasTheFirstScenesOfObstaclesYamlEachWithOnePushInItsRanges) {
+  const CampaignSpec s1 = LoadCampaign(kCampaigns + "obstacles.yaml");
+  const CampaignSpec pu = LoadCampaign(kCampaigns + "obstacles_push.yaml");
+  EXPECT_EQ(pu.seed, s1.seed);
+  EXPECT_EQ(pu.obstacles.runs, 40);
+  EXPECT_EQ(s1.obstacles.push_impulse_ns.hi, 0.0);  // no pushes unless asked for
+  double min_dir = 180.0, max_dir = -180.0;
+  for (int i = 0; i < pu.obstacles.runs; ++i) {
+    const Scenario a = GenerateObstacleRun(s1, i), b = GenerateObstacleRun(pu, i);
+    EXPECT_TRUE(a.pushes.empty()) << i;
+    ASSERT_EQ(b.pushes.size(), 1u) << i;
+    // The same scene: obstacles, goal and duration.
+    ASSERT_EQ(a.obstacles.size(), b.obstacles.size()) << i;
+    for (std::size_t k = 0; k < a.obstacles.size(); ++k) {
+      EXPECT_EQ(a.obstacles[k].start_xyz, b.obstacles[k].start_xyz) << i;
+      EXPECT_EQ(a.obstacles[k].stop_xyz, b.obstacles[k].stop_xyz) << i;
+      EXPECT_EQ(a.obstacles[k].move_start_s, b.obstacles[k].move_start_s) << i;
+      EXPECT_EQ(a.obstacles[k].size, b.obstacles[k].size) << i;
+    }
+    ASSERT_TRUE(b.walk.goal.has_value());
+    EXPECT_EQ(*a.walk.goal, *b.walk.goal) << i;
+    EXPECT_EQ(a.duration_s, b.duration_s) << i;
+    const PushSpec& p = b.pushes[0];
+    const double impulse = p.force_n.norm() * p.duration_s;
+    EXPECT_GE(impulse, 2.0 - 1e-9) << i;
+    EXPECT_LE(impulse, 6.0 + 1e-9) << i;
+    EXPECT_GE(p.at_s, 2.0) << i;
+    EXPECT_LE(p.at_s, 10.0) << i;
+    EXPECT_DOUBLE_EQ(p.duration_s, 0.1);
+    EXPECT_EQ(p.force_n.z(), 0.0);
+    const double dir = std::atan2(p.force_n.y(), p.force_n.x()) * 180.0 / M_PI;
+    min_dir = std::min(min_dir, dir);
+    max_dir = std::max(max_dir, dir);
+  }
+  EXPECT_LT(min_dir, -120.0);  // directions all around
+  EXPECT_GT(max_dir, 120.0);
+}
+
+TEST_F(CampaignSpecTest, PushRangesAreCheckedAgainstTheRun) {
+  fs::copy_file(kCampaigns + "obstacle_goal.yaml", dir_ / "obstacle_goal.yaml");
+  std::string e = ErrorOf("p.yaml", "name: p\nextends: parent.yaml\nobstacles: {push_impulse_ns: [1, 300]}\n");
+  EXPECT_NE(e.find("obstacles.push_impulse_ns"), std::string::npos) << e;
+  EXPECT_NE(e.find("[0, 200] N s"), std::string::npos) << e;
+  e = ErrorOf("q.yaml", "name: q\nextends: parent.yaml\nobstacles: {push_impulse_ns: 4, push_time_s: [2, 20]}\n");
+  EXPECT_NE(e.find("obstacles.push_time_s = [2, 20] s: a push must end before the run's 20 s"), std::string::npos)
+      << e;
+  e = ErrorOf("r.yaml", "name: r\nextends: parent.yaml\nobstacles: {push_impulse_ns: 4, push_duration_s: 0}\n");
+  EXPECT_NE(e.find("obstacles.push_duration_s"), std::string::npos) << e;
+  // Without an impulse range the time range is not checked (no push is drawn).
+  EXPECT_EQ(ErrorOf("s.yaml", "name: s\nextends: parent.yaml\nobstacles: {push_time_s: [2, 20]}\n"), "");
 }
 
 }  // namespace
