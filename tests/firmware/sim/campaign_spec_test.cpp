@@ -166,6 +166,18 @@ TEST(CampaignFilesTest, ThePushCampaignHasTheFirstScenesOfObstaclesYamlEachWithO
   }
   EXPECT_LT(min_dir, -120.0);  // directions all around
   EXPECT_GT(max_dir, 120.0);
+  // The hard version: the same scenes, push times and directions, impulses 4-8 N s.
+  const CampaignSpec hard = LoadCampaign(kCampaigns + "obstacles_push_hard.yaml");
+  EXPECT_EQ(hard.obstacles.runs, pu.obstacles.runs);
+  for (int i = 0; i < hard.obstacles.runs; ++i) {
+    const Scenario a = GenerateObstacleRun(pu, i), b = GenerateObstacleRun(hard, i);
+    ASSERT_EQ(b.pushes.size(), 1u) << i;
+    EXPECT_EQ(a.pushes[0].at_s, b.pushes[0].at_s) << i;
+    EXPECT_NEAR(a.pushes[0].force_n.normalized().dot(b.pushes[0].force_n.normalized()), 1.0, 1e-12) << i;
+    const double impulse = b.pushes[0].force_n.norm() * b.pushes[0].duration_s;
+    EXPECT_GE(impulse, 4.0 - 1e-9) << i;
+    EXPECT_LE(impulse, 8.0 + 1e-9) << i;
+  }
 }
 
 TEST_F(CampaignSpecTest, PushRangesAreCheckedAgainstTheRun) {
