@@ -598,7 +598,8 @@ std::string ObstacleRunBlock(int i, std::uint64_t seed, const Scenario& s, const
   }
   j.EndArray();
   if (s.walk.goal) j.Numbers("goal", {s.walk.goal->x(), s.walk.goal->y(), s.walk.goal->z()});
-  for (const PushSpec& p : s.pushes) {
+  if (!s.pushes.empty()) {  // a campaign run has at most one (GenerateObstacleRun)
+    const PushSpec& p = s.pushes.front();
     const double heading = std::atan2(p.force_n.y(), p.force_n.x()) - s.walk.heading_rad;
     j.BeginObject("push")
         .Number("at_s", p.at_s)
