@@ -616,6 +616,9 @@ int Main(int argc, char** argv) {
   j.BeginObject("wait");
   j.Bool("enabled", setup.params.wait_enabled);
   j.Integer("steps", static_cast<long long>(controller.telemetry().wait_steps));
+  j.Bool("retreat_enabled", setup.params.retreat.enabled);
+  j.Integer("retreats", static_cast<long long>(controller.telemetry().retreats));
+  j.Number("retreat_max_m", controller.telemetry().retreat_max_m);
   j.EndObject();
   LoopTimingJson(j, st, &observer.mpc_ms());
   MpcJson(j, mpc_client, setup.params.mpc_latency, observer.mpc_iterations_quantile(0.5),

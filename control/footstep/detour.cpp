@@ -169,4 +169,55 @@ core::Status DetourRoute(const DetourParams& p, const Vec2& from, const Vec2& go
   return core::Status::kOk;
 }
 
+namespace {
+
+// The least margin by which `q` is outside the sweeps of the moving obstacles (negative: inside one) [m].
+double SweepMargin(const RetreatParams& p, const Vec2& q, const core::ObstacleSet& obstacles, double min_speed) {
+  double least = std::numeric_limits<double>::infinity();
+  for (int i = 0; i < obstacles.count; ++i) {
+    const core::ObstacleState& o = obstacles.obstacle[static_cast<std::size_t>(i)];
+    const Vec2 v = o.v_WO.head<2>();
+    if (!(v.norm() > min_speed)) continue;
+    const Vec2 a = o.p_WO.head<2>(), ab = v * p.horizon_s;
+    const double s = std::clamp((q - a).dot(ab) / ab.squaredNorm(), 0.0, 1.0);
+    least = std::min(least, (q - (a + s * ab)).norm() - FootprintRadius(o) - p.margin_m);
+  }
+  return least;
+}
+
+}  // namespace
+
+core::Status ValidateRetreat(const RetreatParams& p) noexcept {
+  const bool ok = std::isfinite(p.margin_m) && p.margin_m >= 0.0 && std::isfinite(p.horizon_s) && p.horizon_s > 0.0 &&
+                  std::isfinite(p.max_m) && p.max_m > 0.0 && std::isfinite(p.min_m) && p.min_m >= 0.0 &&
+                  p.min_m <= p.max_m && std::isfinite(p.max_swing_phase) &&
+                  p.max_swing_phase >= 0.0 && p.max_swing_phase <= 1.0 && std::isfinite(p.step_time_s) &&
+                  p.step_time_s > 0.0;
+  return ok ? core::Status::kOk : core::Status::kInvalidInput;
+}
+
+double SweepRetreat(const RetreatParams& p, const Eigen::Vector2d& mid, double heading,
+                    const core::ObstacleSet& obstacles, double min_speed_mps) noexcept {
+  if (!p.enabled || ValidateRetreat(p) != core::Status::kOk || !mid.allFinite() || !std::isfinite(heading)) return 0.0;
+  const double m0 = SweepMargin(p, mid, obstacles, min_speed_mps);
+  if (!(m0 < 0.0)) return 0.0;  // outside every sweep (or none)
+  const Vec2 back(-std::cos(heading), -std::sin(heading));
+  constexpr double kStep = 0.01;
+  const int n = static_cast<int>(std::floor(p.max_m / kStep + 1e-9));
+  double best_s = 0.0, best_m = m0;
+  for (int k = 1; k <= n; ++k) {
+    const double s = k * kStep;
+    const double m = SweepMargin(p, mid + s * back, obstacles, min_speed_mps);
+    if (m >= 0.0) {
+      best_s = s;
+      break;
+    }
+    if (m > best_m + 1e-9) {
+      best_m = m;
+      best_s = s;
+    }
+  }
+  return best_s < p.min_m - 1e-9 ? 0.0 : best_s;
+}
+
 }  // namespace strider::footstep

@@ -71,4 +71,42 @@ double FootprintRadius(const core::ObstacleState& o) noexcept;
 [[nodiscard]] core::Status DetourRoute(const DetourParams& p, const Eigen::Vector2d& from, const Eigen::Vector2d& goal,
                                        const core::ObstacleSet& obstacles, DetourMemory* memory, Route* route) noexcept;
 
+/// The retreat of a goal walk's wait (controller `wait`): a moving obstacle is predicted at constant velocity for
+/// horizon_s; the region it sweeps is that segment of its centre's path widened by its footprint radius plus
+/// margin_m. A robot standing in that region when it starts to wait would be hit stepping in place (the spheres of
+/// the wide campaigns stop where the robot stands), so the wait's footsteps go back, away from the walk's heading.
+struct RetreatParams {
+  /// Off: on the tuning campaign (obstacles_wide_tune) 95 -> 97, on the held-out obstacles_wide_seed11 95 -> 94, and
+  /// held-out runs fell before any contact where the default does not (README, "the wait's retreat").
+  bool enabled = false;
+  /// Beyond the obstacle's footprint radius: the body's reach from the stance midline (~0.3 m: swing foot, knee,
+  /// arm, as DetourParams::clearance_m) plus a margin [m].
+  double margin_m = 0.4;
+  /// Constant-velocity prediction of the sweep [s]. Longer, the retreat also stepped back from slow spheres more
+  /// than a second away, against the walk's momentum: with 3 s (the planner's prediction_horizon_s) and with 2 s
+  /// two runs of obstacles_wide_tune each fell or ended short of the goal that had succeeded without it (README).
+  double horizon_s = 1.5;
+  double max_m = 0.6;      ///< farthest retreat from the midline where the wait starts (four backward steps) [m]
+  /// A retreat shorter than this is none (steps in place, at the walk's timing): the sweep's edge is a rough
+  /// estimate, and small retreats only changed the timing (obstacles_wide_tune, README) [m].
+  double min_m = 0.15;
+  /// The wait may start mid-swing (the planner's reply unsafe): the swing under way is moved back only while its
+  /// phase is below this (the swing tracker re-plans the x-y path up to its freeze fraction, 0.8) [-].
+  double max_swing_phase = 0.6;
+  /// The retreat's steps are quicker than the walk's: a step of this long (double stance as the walk's), on the
+  /// MPC's node grid (0.075 s: 7 nodes, a 0.375 s swing) [s].
+  double step_time_s = 0.525;
+};
+
+/// Checks RetreatParams (finite, non-negative; horizon, max and step time positive). @rt safe
+[[nodiscard]] core::Status ValidateRetreat(const RetreatParams& p) noexcept;
+
+/// How far (>= 0, at most p.max_m, in steps of 1 cm) the stance midline `mid` should move back along -heading to
+/// leave the sweep (RetreatParams) of every obstacle faster than `min_speed_mps`: 0 when `mid` is outside every
+/// sweep or going back would not bring it nearer to leaving one; otherwise the shortest distance that leaves them
+/// all, or when none within max_m does, the one that leaves the robot least deep inside; 0 when that is below
+/// min_m. @rt safe
+double SweepRetreat(const RetreatParams& p, const Eigen::Vector2d& mid, double heading,
+                    const core::ObstacleSet& obstacles, double min_speed_mps) noexcept;
+
 }  // namespace strider::footstep

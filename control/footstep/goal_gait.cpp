@@ -267,4 +267,26 @@ core::Status StepInPlacePlan(const GoalGaitParams& p, const core::Contact& stanc
   return core::Status::kOk;
 }
 
+core::Status RetreatPlan(const GoalGaitParams& p, const StepReach& reach, const core::Contact& stance_next,
+                         const core::Contact& stance_other, double t0, const Eigen::Vector2d& back, int steps,
+                         core::ContactPlan* out) noexcept {
+  if (!back.allFinite() || !(reach.x_min_m < 0.0) || !(reach.y_max_m > reach.y_min_m) || !(reach.y_min_m > 0.0) ||
+      !(reach.yaw_max_rad > 0.0) || !(reach.x_max_m > 0.0))
+    return core::Status::kInvalidInput;
+  const core::Status s = StepInPlacePlan(p, stance_next, stance_other, t0, steps, out);
+  if (s != core::Status::kOk) return s;
+  const double len = back.norm();
+  if (!(len > 0.0)) return s;
+  const double per_step = std::fabs(reach.x_min_m);
+  for (int i = 1; i <= steps; ++i) {
+    core::Contact& ct = out->contact[static_cast<std::size_t>(i + 1)];
+    const core::Contact stands = ct;  // where the foot stands
+    ct.p_WS.head<2>() += back * std::min(1.0, i * per_step / len);
+    (void)ClampToReach(reach, out->contact[static_cast<std::size_t>(i)], &ct);
+    // A stance outside the reach (staggered) would be clamped forward, against the retreat: the foot steps in place.
+    if ((ct.p_WS.head<2>() - stands.p_WS.head<2>()).dot(back) < 0.0) ct = stands;
+  }
+  return s;
+}
+
 }  // namespace strider::footstep

@@ -74,6 +74,14 @@ struct GoalPlanInfo {
                                            const core::Contact& stance_other, double t0, int steps,
                                            core::ContactPlan* out) noexcept;
 
+/// StepInPlacePlan's footsteps moved back: footstep i stands where its foot stands, moved by back * min(1, i *
+/// |reach.x_min_m| / |back|) (`back`: x-y in W, the midline's whole retreat), each then clamped into `reach` of the
+/// contact before it; a footstep the clamp would put ahead of where its foot stands (along -back: a staggered stance
+/// outside the reach) steps in place instead. steps and timing as StepInPlacePlan. @rt safe
+[[nodiscard]] core::Status RetreatPlan(const GoalGaitParams& p, const StepReach& reach, const core::Contact& stance_next,
+                                       const core::Contact& stance_other, double t0, const Eigen::Vector2d& back,
+                                       int steps, core::ContactPlan* out) noexcept;
+
 /// Which foot should swing first from a double stance toward `goal`: the foot on the side the walk turns or moves
 /// to (left for a goal straight ahead, as the nominal walk). @rt safe
 std::uint8_t FirstSwingFoot(const core::Contact& left, const core::Contact& right, const core::Vec3& goal) noexcept;

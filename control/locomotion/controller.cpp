@@ -100,6 +100,18 @@ void Controller::Init(const core::RobotDescription& desc, const ControllerParams
   if (footstep::ValidateDetour(p_.detour) != core::Status::kOk)
     throw core::ConfigError("detour: clearance_m, max_speed_mps, switch_gain_m must be finite and >= 0, spacing_m > 0.01 m");
   if (p_.wait_max_steps < 1 || !(p_.wait_near_m >= 0.0)) throw core::ConfigError("wait: max_steps >= 1, near_m >= 0");
+  if (footstep::ValidateRetreat(p_.retreat) != core::Status::kOk)
+    throw core::ConfigError("wait: retreat_margin_m >= 0, retreat_horizon_s > 0, retreat_max_m > 0");
+  {
+    const double nodes = p_.retreat.step_time_s / p_.mpc.dt;
+    if (std::fabs(nodes - std::round(nodes)) > 1e-6)
+      throw core::ConfigError("wait: retreat_step_time_s must be a whole number of MPC nodes (mpc dt " +
+                              std::to_string(p_.mpc.dt) + " s)");
+    // The goal walk's double stance is two nodes (Command).
+    if (p_.retreat.step_time_s - 2.0 * p_.mpc.dt < p_.capture.min_swing_s - 1e-9)
+      throw core::ConfigError("wait: retreat_step_time_s must leave a swing of capture.min_swing_s after the double "
+                              "stance (2 MPC nodes)");
+  }
   footstep::GoalGaitParams gait;
   gait.max_sideways_out_m = p_.goal_sideways_out_m;
   if (footstep::ValidateGoalGait(gait) != core::Status::kOk)
@@ -410,13 +422,22 @@ void Controller::ContinueGoalWalk(int foot, double t) noexcept {
   const bool wait = !over_steps && !over_time && moving_near && (waiting_ || walk_plan_unsafe_) &&
                     waits_in_row_ < p_.wait_max_steps;
   if (wait) {
-    if (footstep::StepInPlacePlan(goal_gait_, nominal_.contact[static_cast<std::size_t>(o)],
-                                  nominal_.contact[static_cast<std::size_t>(k)],
-                                  nominal_.contact[static_cast<std::size_t>(k)].t_touchdown, 4, &plan) ==
+    // With the retreat on, standing in a moving obstacle's predicted sweep, the wait's steps go back out of it
+    // (detour.hpp); otherwise (back 0) they are steps in place.
+    const core::Contact& cn = nominal_.contact[static_cast<std::size_t>(o)];
+    const core::Contact& ck = nominal_.contact[static_cast<std::size_t>(k)];
+    const double heading = std::atan2(std::sin(cn.yaw) + std::sin(ck.yaw), std::cos(cn.yaw) + std::cos(ck.yaw));
+    const double back = footstep::SweepRetreat(p_.retreat, mid, heading, obstacles_, p_.detour.max_speed_mps);
+    const Eigen::Vector2d d = -back * Eigen::Vector2d(std::cos(heading), std::sin(heading));
+    if (footstep::RetreatPlan(RetreatGait(back), goal_gait_.reach, cn, ck, ck.t_touchdown, d, 4, &plan) ==
         core::Status::kOk) {
       waiting_ = true;
       ++waits_in_row_;
       ++tel_.wait_steps;
+      if (back > 0.0) {
+        ++tel_.retreats;
+        tel_.retreat_max_m = std::max(tel_.retreat_max_m, back);
+      }
       AdoptGoalPlan(plan);
       return;
     }
@@ -465,6 +486,62 @@ void Controller::AdoptGoalPlan(core::ContactPlan plan) noexcept {
   nominal_ = plan;
   planned_ = next;
   ++walk_seq_;  // planner replies in flight were for the old sequence
+}
+
+footstep::GoalGaitParams Controller::RetreatGait(double back) const noexcept {
+  footstep::GoalGaitParams g = goal_gait_;
+  if (back > 0.0) g.step_time_s = p_.retreat.step_time_s;  // Init: a swing of at least capture.min_swing_s
+  return g;
+}
+
+void Controller::RetreatMidSwing(double t) noexcept {
+  if (!goal_walk_ || walk_status_.phase != WalkPhase::kWalking || !p_.wait_enabled || !p_.retreat.enabled ||
+      waiting_ || !walk_plan_unsafe_ || waits_in_row_ >= p_.wait_max_steps)
+    return;
+  int swing = -1;
+  for (int f = 0; f < 2; ++f)
+    if (core::StandingContact(nominal_, static_cast<std::uint8_t>(f), t, 1e-9) < 0) swing = f;
+  if (swing < 0) return;  // double stance: the next touchdown's ContinueGoalWalk decides
+  const int o = core::StandingContact(nominal_, static_cast<std::uint8_t>(1 - swing), t, 1e-9);
+  int j = -1, jl = -1;  // the swing's landing contact and the contact it lifted off from
+  for (int i = 0; i < nominal_.count; ++i) {
+    const core::Contact& c = nominal_.contact[static_cast<std::size_t>(i)];
+    if (c.foot != swing) continue;
+    if (c.t_touchdown > t) {
+      j = i;
+      break;
+    }
+    jl = i;
+  }
+  if (o < 0 || j < 0 || jl < 0) return;
+  const core::Contact& cs = nominal_.contact[static_cast<std::size_t>(o)];
+  const core::Contact& cl = nominal_.contact[static_cast<std::size_t>(jl)];
+  const core::Contact& cj = nominal_.contact[static_cast<std::size_t>(j)];
+  const double swing_s = cj.t_touchdown - cl.t_liftoff;
+  if (!(swing_s > 0.0) || (t - cl.t_liftoff) / swing_s > p_.retreat.max_swing_phase) return;
+  const Eigen::Vector2d mid = 0.5 * (cs.p_WS.head<2>() + cl.p_WS.head<2>());
+  if (!MovingObstacleNear(mid)) return;
+  const double heading = std::atan2(std::sin(cs.yaw) + std::sin(cl.yaw), std::cos(cs.yaw) + std::cos(cl.yaw));
+  const double back = footstep::SweepRetreat(p_.retreat, mid, heading, obstacles_, p_.detour.max_speed_mps);
+  if (!(back > 0.0)) return;
+  const Eigen::Vector2d d = -back * Eigen::Vector2d(std::cos(heading), std::sin(heading));
+  // The swing under way lands where it lifted off, moved back by up to one reach step, within reach of the stance.
+  core::Contact land = cj;
+  land.p_WS = cl.p_WS;
+  land.yaw = cl.yaw;
+  land.p_WS.head<2>() += d * std::min(1.0, std::fabs(goal_gait_.reach.x_min_m) / back);
+  (void)footstep::ClampToReach(goal_gait_.reach, cs, &land);
+  const Eigen::Vector2d rest = d - (land.p_WS.head<2>() - cl.p_WS.head<2>());
+  core::ContactPlan plan;
+  if (footstep::RetreatPlan(RetreatGait(back), goal_gait_.reach, cs, land, cj.t_touchdown, rest, 4, &plan) !=
+      core::Status::kOk)
+    return;
+  waiting_ = true;
+  ++waits_in_row_;
+  ++tel_.wait_steps;
+  ++tel_.retreats;
+  tel_.retreat_max_m = std::max(tel_.retreat_max_m, back);
+  AdoptGoalPlan(plan);
 }
 
 bool Controller::MovingObstacleNear(const Eigen::Vector2d& p) const noexcept {
@@ -770,6 +847,7 @@ core::Status Controller::Walk(const TickInput& in, core::JointCommandSet* cmd) n
   } else if (planned_.seq != nominal_.seq) {
     planned_ = nominal_;
   }
+  if (planner_in_force_) RetreatMidSwing(t);
   bool viable_moved = ApplyViability(t);
   // MPC snapshot on the node grid.
   if (t + 1e-9 >= next_mpc_t_) {

@@ -58,6 +58,8 @@ struct Telemetry {
   std::uint32_t detour_routes = 0;          ///< goal-walk touchdowns whose footsteps follow a detour route
   std::uint32_t detour_side_switches = 0;   ///< the detour gave up a remembered side (DetourMemory::side_switches)
   std::uint32_t wait_steps = 0;             ///< goal-walk touchdowns after which the footsteps were steps in place
+  std::uint32_t retreats = 0;               ///< ... of those, steps back out of a moving obstacle's sweep
+  double retreat_max_m = 0.0;               ///< the largest retreat planned (SweepRetreat) [m]
   double planner_clearance_m = 0.0;
   int planner_iterations = 0;
   bool mpc_submitted = false;  ///< a snapshot was handed to the MPC this tick
@@ -156,6 +158,11 @@ class Controller {
   void ContinueGoalWalk(int foot, double t) noexcept;
   /// Makes `plan` (from the stance that just landed) the nominal and planned sequence of the goal walk. @rt safe
   void AdoptGoalPlan(core::ContactPlan plan) noexcept;
+  /// Mid-swing, when the planner finds no safe plan and the stance stands in a moving obstacle's sweep: the wait
+  /// starts now, its steps (the swing under way first) going back out of the sweep (RetreatPlan). @rt safe
+  void RetreatMidSwing(double t) noexcept;
+  /// The goal gait for a wait's steps: the retreat's step time when going back (back > 0). @rt safe
+  footstep::GoalGaitParams RetreatGait(double back) const noexcept;
   /// An obstacle moving faster than detour.max_speed_mps within wait_near_m of p (its footprint's edge). @rt safe
   bool MovingObstacleNear(const Eigen::Vector2d& p) const noexcept;
   /// Ends the walk at the first touchdown after t (kStop, heartbeat loss, goal given up).

@@ -56,6 +56,9 @@ struct ControllerParams {
   bool wait_enabled = true;  // on: seed 1 99 with 0 falls against 99 with 1 (README)
   int wait_max_steps = 8;
   double wait_near_m = 2.5;
+  /// ... and, with retreat.enabled (off by default), a wait that starts inside a moving obstacle's predicted sweep
+  /// steps back out of it, starting mid-swing when the planner's reply turns unsafe (detour.hpp).
+  footstep::RetreatParams retreat;
   /// Goal walks: the sideways midline step of the foot stepping out (GoalGaitParams::max_sideways_out_m) [m].
   double goal_sideways_out_m = 0.06;
 };

@@ -267,6 +267,20 @@ void ApplyParamsYaml(const std::string& yaml, const std::string& origin, Control
     p->wait_enabled = w->Bool("enabled", p->wait_enabled);
     p->wait_max_steps = w->Int("max_steps", 1, 30, p->wait_max_steps);
     p->wait_near_m = w->Double("near_m", 0.0, 10.0, "m", p->wait_near_m);
+    p->retreat.enabled = w->Bool("retreat", p->retreat.enabled);
+    p->retreat.margin_m = w->Double("retreat_margin_m", 0.0, 2.0, "m", p->retreat.margin_m);
+    p->retreat.horizon_s = w->Double("retreat_horizon_s", 0.1, 10.0, "s", p->retreat.horizon_s);
+    p->retreat.max_m = w->Double("retreat_max_m", 0.05, 2.0, "m", p->retreat.max_m);
+    p->retreat.min_m = w->Double("retreat_min_m", 0.0, p->retreat.max_m, "m", p->retreat.min_m);
+    p->retreat.max_swing_phase = w->Double("retreat_swing_phase", 0.0, 0.8, "", p->retreat.max_swing_phase);
+    p->retreat.step_time_s = w->Double("retreat_step_time_s", 0.45, 2.0, "s", p->retreat.step_time_s);
+    const double nodes = p->retreat.step_time_s / p->mpc.dt;
+    if (std::fabs(nodes - std::round(nodes)) > 1e-6) {
+      char what[128];
+      std::snprintf(what, sizeof what, "= %g must be a whole number of MPC nodes (mpc dt %g s)", p->retreat.step_time_s,
+                    p->mpc.dt);
+      w->Fail("retreat_step_time_s", what);
+    }
     w->Finish();
   }
   if (auto g = top.OptionalMap("goal_walk")) {  // goal walks: the shape of the footsteps

@@ -47,6 +47,13 @@ add_test(NAME scenario_dcm_viability_sim_test
   COMMAND ${CHECK} ${SIM} ${OUT}/dcm_viability ${CMAKE_CURRENT_SOURCE_DIR}/dcm_viability.yaml --expect
           ${COMMON_EXPECT} goal_reached=true --max goal_error_m=0.05 --min capture.viability_moves=1
           min_obstacle_clearance_m=0.1)
+# A fast sphere stops where the robot is about to stand: with the wait's retreat (retreat_on.yaml; off by default)
+# the wait starts mid-swing and steps back out of its predicted sweep; stepping in place (the default) the sphere
+# hits the robot at 5.86 s.
+add_test(NAME scenario_goal_retreat_sim_test
+  COMMAND ${CHECK} ${SIM} ${OUT}/goal_retreat ${CMAKE_CURRENT_SOURCE_DIR}/goal_retreat.yaml
+          --args "--config ${CMAKE_CURRENT_SOURCE_DIR}/retreat_on.yaml" --expect ${COMMON_EXPECT} goal_reached=true
+          --max goal_error_m=0.05 --min wait.retreats=1 min_obstacle_clearance_m=0.1)
 # A goal given up at its step limit ends standing with goal_unreachable (not a fall).
 add_test(NAME scenario_goal_unreachable_sim_test
   COMMAND ${CHECK} ${SIM} ${OUT}/goal_unreachable ${CMAKE_CURRENT_SOURCE_DIR}/goal_unreachable.yaml --expect
@@ -71,7 +78,7 @@ add_test(NAME scenario_determinism_sim_test
           --imu-noise)
 set_tests_properties(scenario_stand_sim_test scenario_walk_sim_test scenario_push_sim_test scenario_obstacle_sim_test
                      scenario_goal_turn_sim_test scenario_goal_obstacle_sim_test scenario_goal_wait_sim_test
-                     scenario_stale_foothold_sim_test scenario_dcm_viability_sim_test
+                     scenario_stale_foothold_sim_test scenario_dcm_viability_sim_test scenario_goal_retreat_sim_test
                      scenario_goal_redirect_sim_test
                      scenario_goal_unreachable_sim_test scenario_goal_turn_load_trust_sim_test
                      scenario_walk_800hz_sim_test scenario_determinism_sim_test

@@ -2,7 +2,7 @@
 // Detour routes around a standing obstacle: the polyline stays outside the route radius, its length is the
 // polyline's, the shorter side is chosen and kept with hysteresis, moving obstacles and goals inside the radius give
 // no route; a goal walk regenerated with the route at every touchdown goes around the obstacle, every footstep within
-// the leg's reach, and ends at the goal.
+// the leg's reach, and ends at the goal. The wait's retreat leaves a moving obstacle's predicted sweep.
 #include "control/footstep/detour.hpp"
 
 #include <gtest/gtest.h>
@@ -269,6 +269,61 @@ TEST(Detour, GoalWalkFollowsTheRouteAroundTheObstacle) {
     EXPECT_LE((mid - goal.head<2>()).norm(), g.arrive_tolerance_m + 1e-6);
     EXPECT_LT(steps, 40);
   }
+}
+
+// The wait's retreat: a robot standing in front of a sphere crossing its path (predicted at constant velocity) goes
+// back just far enough to leave the sweep (footprint radius + margin from the centre's path segment); one outside
+// it, next to a slow obstacle, where going back does not help (along the sweep, on a head-on path) or would be shorter than
+// min_m does not move; a sweep it cannot leave within max_m gives the retreat that leaves it least deep inside; bad
+// parameters give none.
+TEST(Retreat, StepsBackJustOutOfTheSweep) {
+  RetreatParams p;
+  EXPECT_FALSE(p.enabled);  // off by default (README)
+  p.enabled = true;
+  // A sphere of r 0.3 at (1.2, -1.3) moving +y at 0.7 m/s: its 3 s sweep covers x 1.2 +- (0.3 + 0.4).
+  core::ObstacleSet s = One(1.2, -1.3, 0.3);
+  s.obstacle[0].v_WO = Vec3(0.0, 0.7, 0.0);
+  const Vec2 mid(0.853, 0.0);
+  const double back = SweepRetreat(p, mid, 0.0, s, 0.05);
+  EXPECT_NEAR(back, 0.36, 1e-9);  // to x <= 0.5, the sweep's edge, on a 1 cm grid: 0.353 m rounded up
+  EXPECT_GE(std::fabs(mid.x() - back - 1.2), 0.7);
+  EXPECT_LT(std::fabs(mid.x() - (back - 0.01) - 1.2), 0.7);
+  // Just inside the sweep's edge (x 0.55: 5 cm to go): below min_m, no retreat; with min_m 0, the 5 cm.
+  EXPECT_DOUBLE_EQ(SweepRetreat(p, Vec2(0.553, 0.0), 0.0, s, 0.05), 0.0);
+  RetreatParams any = p;
+  any.min_m = 0.0;
+  EXPECT_NEAR(SweepRetreat(any, Vec2(0.553, 0.0), 0.0, s, 0.05), 0.06, 1e-9);
+  // Walking +y (heading pi/2), back is -y, along the sweep: going back leaves it no less deep inside: nothing.
+  EXPECT_DOUBLE_EQ(SweepRetreat(p, mid, M_PI / 2.0, s, 0.05), 0.0);
+  // Outside the sweep (x 0.4), the obstacle slower than min_speed, or standing: nothing.
+  EXPECT_DOUBLE_EQ(SweepRetreat(p, Vec2(0.4, 0.0), 0.0, s, 0.05), 0.0);
+  EXPECT_DOUBLE_EQ(SweepRetreat(p, mid, 0.0, s, 1.0), 0.0);
+  EXPECT_DOUBLE_EQ(SweepRetreat(p, mid, 0.0, One(1.2, -1.3, 0.3), 0.05), 0.0);
+  // A sphere coming head-on along the walk at 0.7 m/s: its 2 s sweep ends at x 0.6; going back cannot leave it
+  // within max_m but ends least deep at max_m. With a 3 s sweep (to x -0.1) going back stays on its path: nothing.
+  EXPECT_NEAR(SweepRetreat(p, mid, 0.0, One(2.0, 0.0, 0.3, -0.7), 0.05), p.max_m, 1e-9);
+  RetreatParams longer = p;
+  longer.horizon_s = 3.0;
+  EXPECT_DOUBLE_EQ(SweepRetreat(longer, mid, 0.0, One(2.0, 0.0, 0.3, -0.7), 0.05), 0.0);
+  // A sweep too wide to leave within max_m (margin 1 m: x <= -0.1 needed): the farthest retreat, the least deep.
+  RetreatParams wide = p;
+  wide.margin_m = 1.0;
+  EXPECT_NEAR(SweepRetreat(wide, mid, 0.0, s, 0.05), p.max_m, 1e-9);
+  // Disabled or bad parameters: nothing.
+  RetreatParams off = p;
+  off.enabled = false;
+  EXPECT_DOUBLE_EQ(SweepRetreat(off, mid, 0.0, s, 0.05), 0.0);
+  RetreatParams bad[5] = {p, p, p, p, p};
+  bad[0].horizon_s = 0.0;
+  bad[1].max_m = -1.0;
+  bad[2].margin_m = NAN;
+  bad[3].step_time_s = 0.0;
+  bad[4].min_m = p.max_m + 0.1;
+  for (int k = 0; k < 5; ++k) {
+    EXPECT_EQ(ValidateRetreat(bad[k]), core::Status::kInvalidInput) << k;
+    EXPECT_DOUBLE_EQ(SweepRetreat(bad[k], mid, 0.0, s, 0.05), 0.0) << k;
+  }
+  EXPECT_EQ(ValidateRetreat(p), core::Status::kOk);
 }
 
 }  // namespace

@@ -264,6 +264,52 @@ TEST(GoalGait, StepInPlaceKeepsEveryFootWhereItStands) {
   EXPECT_EQ(StepInPlacePlan(p, r, l, t0, core::kMaxContacts - 1, &plan), core::Status::kInvalidInput);
 }
 
+// Retreating: the feet alternate, no footstep goes forward of where its foot stands, each moves back by at most one
+// reach step (reach.x_min_m) more than the last, and every footstep that moves is inside the reach of the contact
+// before it; the plan ends (nearly) `back` from the stance when the steps suffice; the timing is StepInPlacePlan's.
+TEST(GoalGait, RetreatPlanStepsBackWithinTheReach) {
+  GoalGaitParams p;
+  p.step_time_s = 0.525;
+  // Staggered as in a walk: the right foot (swinging first) 0.19 m behind the left, outside the reach (0.15 m).
+  const core::Contact r = Stance(core::kRight, 0.76, -0.10, 0.0), l = Stance(core::kLeft, 0.95, 0.12, 0.0);
+  const Eigen::Vector2d back(-0.5, 0.0);
+  core::ContactPlan plan;
+  const double t0 = 4.875;
+  ASSERT_EQ(RetreatPlan(p, p.reach, r, l, t0, back, 6, &plan), core::Status::kOk);
+  ASSERT_EQ(plan.count, 8);
+  double prev_x[2] = {r.p_WS.x(), l.p_WS.x()};
+  for (int j = 2; j < plan.count; ++j) {
+    const core::Contact& c = plan.contact[static_cast<std::size_t>(j)];
+    const core::Contact& before = plan.contact[static_cast<std::size_t>(j - 1)];
+    EXPECT_NE(c.foot, before.foot);
+    double& px = prev_x[c.foot == core::kRight ? 0 : 1];
+    EXPECT_LE(c.p_WS.x(), px + 1e-12) << "footstep " << j << " never forward";
+    if (c.p_WS.x() < px - 1e-12) {
+      EXPECT_LE(ReachViolation(p.reach, before, c), 1e-9) << "footstep " << j;
+    }
+    px = c.p_WS.x();
+    EXPECT_DOUBLE_EQ(c.yaw, 0.0);
+    EXPECT_NEAR(c.t_touchdown, t0 + (j - 1) * p.step_time_s, 1e-12);
+  }
+  // The first step would be clamped forward (0.15 m behind the left foot is ahead of where the right one stands):
+  // it is a step in place. Then 0.15 m a step: the left foot ends the whole 0.5 m back, the right one within reach
+  // of it (0.15 m behind), 0.46 m back.
+  EXPECT_EQ(plan.contact[2].p_WS, r.p_WS);
+  EXPECT_NEAR(plan.contact[7].p_WS.x(), l.p_WS.x() - 0.5, 1e-9);
+  EXPECT_NEAR(plan.contact[6].p_WS.x(), plan.contact[7].p_WS.x() + p.reach.x_min_m, 1e-9);
+  // No retreat: steps in place.
+  core::ContactPlan in_place;
+  ASSERT_EQ(RetreatPlan(p, p.reach, r, l, t0, Eigen::Vector2d::Zero(), 4, &plan), core::Status::kOk);
+  ASSERT_EQ(StepInPlacePlan(p, r, l, t0, 4, &in_place), core::Status::kOk);
+  for (int j = 0; j < plan.count; ++j)
+    EXPECT_EQ(plan.contact[static_cast<std::size_t>(j)].p_WS, in_place.contact[static_cast<std::size_t>(j)].p_WS);
+  EXPECT_EQ(RetreatPlan(p, p.reach, r, l, t0, Eigen::Vector2d(NAN, 0.0), 4, &plan), core::Status::kInvalidInput);
+  EXPECT_EQ(RetreatPlan(p, p.reach, r, r, t0, back, 4, &plan), core::Status::kInvalidInput);
+  StepReach bad = p.reach;
+  bad.x_min_m = 0.0;
+  EXPECT_EQ(RetreatPlan(p, bad, r, l, t0, back, 4, &plan), core::Status::kInvalidInput);
+}
+
 TEST(GoalGait, FirstSwingFootIsOnTheSideOfTheTurn) {
   const core::Contact l = Stance(core::kLeft, 0, 0.1, 0), r = Stance(core::kRight, 0, -0.1, 0);
   EXPECT_EQ(FirstSwingFoot(l, r, Vec3(2, 0, 0)), core::kLeft);

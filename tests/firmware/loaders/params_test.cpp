@@ -30,7 +30,8 @@ TEST(ParamsTest, OverridesApplyAndTheRestKeepsItsDefault) {
                   "     cold_start_after_failures: 2}\n"
                   "planner: {rd_y_max_m: 0.35, whole_body: false}\nwbc: {com_kp: [10, 20, 30]}\n"
                   "estimator: {load_trust: true, trust_load_hi_n: 250}\n"
-                  "detour: {enabled: false, clearance_m: 0.7, merge_overlapping: true}\nwait: {enabled: false, max_steps: 4}\n"
+                  "detour: {enabled: false, clearance_m: 0.7, merge_overlapping: true}\nwait: {enabled: false, max_steps: 4,\n"
+                  "      retreat: true, retreat_margin_m: 0.3, retreat_step_time_s: 0.6}\n"
                   "gait: {swing_retarget_accel_mps2: 35, swing_mpc_foothold_check: false}\ngoal_walk: {sideways_out_m: 0.1}\n"
                   "capture: {viability: true, viability_open_floor: true, viability_back_m: 0.12, cop_y_m: 0.04,\n"
                   "          viability_timing: false, timing_cop_y_m: 0.02}\n",
@@ -59,6 +60,11 @@ TEST(ParamsTest, OverridesApplyAndTheRestKeepsItsDefault) {
   EXPECT_FALSE(p.wait_enabled);
   EXPECT_EQ(p.wait_max_steps, 4);
   EXPECT_DOUBLE_EQ(p.wait_near_m, def.wait_near_m);
+  EXPECT_FALSE(def.retreat.enabled);
+  EXPECT_TRUE(p.retreat.enabled);
+  EXPECT_DOUBLE_EQ(p.retreat.margin_m, 0.3);
+  EXPECT_DOUBLE_EQ(p.retreat.step_time_s, 0.6);
+  EXPECT_DOUBLE_EQ(p.retreat.max_m, def.retreat.max_m);
   EXPECT_DOUBLE_EQ(p.goal_sideways_out_m, 0.1);
   EXPECT_DOUBLE_EQ(p.swing_retarget_accel_mps2, 35.0);
   EXPECT_DOUBLE_EQ(def.swing_retarget_accel_mps2, 0.0);
@@ -96,6 +102,12 @@ TEST(ParamsTest, BadInputNamesTheFieldAndTheAllowedRange) {
       << trust;
   const auto detour = ErrorOf("detour: {spacing_m: 0.01}\n");
   EXPECT_NE(detour.find("detour.spacing_m = 0.01 is out of range [0.05, 1] m"), std::string::npos) << detour;
+  const auto grid = ErrorOf("wait: {retreat_step_time_s: 0.5}\n");
+  EXPECT_NE(grid.find("wait.retreat_step_time_s = 0.5 must be a whole number of MPC nodes (mpc dt 0.075 s)"),
+            std::string::npos)
+      << grid;
+  const auto margin = ErrorOf("wait: {retreat_margin_m: -0.1}\n");
+  EXPECT_NE(margin.find("wait.retreat_margin_m = -0.1 is out of range [0, 2] m"), std::string::npos) << margin;
   const auto swing = ErrorOf("gait: {swing_retarget_accel_mps2: -1}\n");
   EXPECT_NE(swing.find("gait.swing_retarget_accel_mps2 = -1 is out of range [0, 1000] m/s^2"), std::string::npos)
       << swing;
