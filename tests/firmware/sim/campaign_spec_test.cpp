@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <utility>
 
 #include "control/core/status.hpp"
 #include "firmware/sim/campaign.hpp"
@@ -117,17 +118,21 @@ TEST(CampaignFilesTest, HeldOutAndReferenceCampaignsAreObstaclesYamlWithAnotherS
   }
 }
 
+// The wide tuning campaign (seed 7) and the second held-out one (seed 11) are the wide one with another seed.
 TEST(CampaignFilesTest, TheWideTuningCampaignIsTheWideOneWithAnotherSeed) {
   const CampaignSpec w = LoadCampaign(kCampaigns + "obstacles_wide.yaml");
-  const CampaignSpec t = LoadCampaign(kCampaigns + "obstacles_wide_tune.yaml");
   EXPECT_EQ(w.seed, 1u);
-  EXPECT_EQ(t.seed, 7u);
-  EXPECT_EQ(t.obstacles.runs, w.obstacles.runs);
-  EXPECT_EQ(ScenarioToYaml(t.base), ScenarioToYaml(w.base));
-  EXPECT_EQ(t.obstacles.count.hi, w.obstacles.count.hi);
-  EXPECT_EQ(t.obstacles.radius_m.hi, w.obstacles.radius_m.hi);
-  EXPECT_EQ(t.obstacles.speed_mps.hi, w.obstacles.speed_mps.hi);
-  EXPECT_EQ(t.obstacles.stop_offset_m.lo, w.obstacles.stop_offset_m.lo);
+  for (const auto& [file, seed] : {std::pair<const char*, unsigned>{"obstacles_wide_tune.yaml", 7u},
+                                   std::pair<const char*, unsigned>{"obstacles_wide_seed11.yaml", 11u}}) {
+    const CampaignSpec t = LoadCampaign(kCampaigns + file);
+    EXPECT_EQ(t.seed, seed) << file;
+    EXPECT_EQ(t.obstacles.runs, w.obstacles.runs) << file;
+    EXPECT_EQ(ScenarioToYaml(t.base), ScenarioToYaml(w.base)) << file;
+    EXPECT_EQ(t.obstacles.count.hi, w.obstacles.count.hi) << file;
+    EXPECT_EQ(t.obstacles.radius_m.hi, w.obstacles.radius_m.hi) << file;
+    EXPECT_EQ(t.obstacles.speed_mps.hi, w.obstacles.speed_mps.hi) << file;
+    EXPECT_EQ(t.obstacles.stop_offset_m.lo, w.obstacles.stop_offset_m.lo) << file;
+  }
 }
 
 TEST(CampaignFilesTest, ThePushCampaignHasTheFirstScenesOfObstaclesYamlEachWithOnePushInItsRanges) {
