@@ -280,7 +280,8 @@ TEST(Retreat, StepsBackJustOutOfTheSweep) {
   RetreatParams p;
   EXPECT_FALSE(p.enabled);  // off by default (README)
   p.enabled = true;
-  // A sphere of r 0.3 at (1.2, -1.3) moving +y at 0.7 m/s: its 3 s sweep covers x 1.2 +- (0.3 + 0.4).
+  p.horizon_s = 3.0;  // the sweeps below cross the walk's line
+  // A sphere of r 0.3 at (1.2, -1.3) moving +y at 0.7 m/s: its 3 s sweep covers x 1.2 +- (0.3 + 0.4) up to y 0.8.
   core::ObstacleSet s = One(1.2, -1.3, 0.3);
   s.obstacle[0].v_WO = Vec3(0.0, 0.7, 0.0);
   const Vec2 mid(0.853, 0.0);
@@ -299,12 +300,13 @@ TEST(Retreat, StepsBackJustOutOfTheSweep) {
   EXPECT_DOUBLE_EQ(SweepRetreat(p, Vec2(0.4, 0.0), 0.0, s, 0.05), 0.0);
   EXPECT_DOUBLE_EQ(SweepRetreat(p, mid, 0.0, s, 1.0), 0.0);
   EXPECT_DOUBLE_EQ(SweepRetreat(p, mid, 0.0, One(1.2, -1.3, 0.3), 0.05), 0.0);
-  // A sphere coming head-on along the walk at 0.7 m/s: its 2 s sweep ends at x 0.6; going back cannot leave it
-  // within max_m but ends least deep at max_m. With a 3 s sweep (to x -0.1) going back stays on its path: nothing.
-  EXPECT_NEAR(SweepRetreat(p, mid, 0.0, One(2.0, 0.0, 0.3, -0.7), 0.05), p.max_m, 1e-9);
-  RetreatParams longer = p;
-  longer.horizon_s = 3.0;
-  EXPECT_DOUBLE_EQ(SweepRetreat(longer, mid, 0.0, One(2.0, 0.0, 0.3, -0.7), 0.05), 0.0);
+  // A sphere coming head-on along the walk at 0.7 m/s: its 3 s sweep (to x -0.1) covers every retreat within max_m,
+  // going back stays on its path: nothing. Its 2 s sweep ends at x 0.6: going back cannot leave it within max_m but
+  // ends least deep at max_m.
+  EXPECT_DOUBLE_EQ(SweepRetreat(p, mid, 0.0, One(2.0, 0.0, 0.3, -0.7), 0.05), 0.0);
+  RetreatParams shorter = p;
+  shorter.horizon_s = 2.0;
+  EXPECT_NEAR(SweepRetreat(shorter, mid, 0.0, One(2.0, 0.0, 0.3, -0.7), 0.05), p.max_m, 1e-9);
   // A sweep too wide to leave within max_m (margin 1 m: x <= -0.1 needed): the farthest retreat, the least deep.
   RetreatParams wide = p;
   wide.margin_m = 1.0;
