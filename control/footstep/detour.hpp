@@ -83,8 +83,9 @@ struct RetreatParams {
   /// arm, as DetourParams::clearance_m) plus a margin [m].
   double margin_m = 0.4;
   /// Constant-velocity prediction of the sweep [s]. Longer, the retreat also stepped back from slow spheres more
-  /// than a second away, against the walk's momentum: with 3 s (the planner's prediction_horizon_s) and with 2 s
-  /// two runs of obstacles_wide_tune each fell or ended short of the goal that had succeeded without it (README).
+  /// than a second away, against the walk's momentum: with 3 s (the planner's prediction_horizon_s) and with 2 s it
+  /// lost runs of obstacles_wide_tune that succeed without it, each time one of them to a fall before any contact
+  /// (README).
   double horizon_s = 1.5;
   double max_m = 0.6;      ///< farthest retreat from the midline where the wait starts (four backward steps) [m]
   /// A retreat shorter than this is none (steps in place, at the walk's timing): the sweep's edge is a rough
@@ -98,7 +99,8 @@ struct RetreatParams {
   double step_time_s = 0.525;
 };
 
-/// Checks RetreatParams (finite, non-negative; horizon, max and step time positive). @rt safe
+/// Checks RetreatParams (finite; margin >= 0; horizon, max and step time > 0; 0 <= min <= max; swing phase in
+/// [0, 1]). @rt safe
 [[nodiscard]] core::Status ValidateRetreat(const RetreatParams& p) noexcept;
 
 /// How far (>= 0, at most p.max_m, in steps of 1 cm) the stance midline `mid` should move back along -heading to

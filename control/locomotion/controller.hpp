@@ -58,7 +58,7 @@ struct Telemetry {
   std::uint32_t detour_routes = 0;          ///< goal-walk touchdowns whose footsteps follow a detour route
   std::uint32_t detour_side_switches = 0;   ///< the detour gave up a remembered side (DetourMemory::side_switches)
   std::uint32_t wait_steps = 0;             ///< goal-walk touchdowns after which the footsteps were steps in place
-  std::uint32_t retreats = 0;               ///< ... of those, steps back out of a moving obstacle's sweep
+  std::uint32_t retreats = 0;               ///< ... of those (a retreat may also start mid-swing), steps back
   double retreat_max_m = 0.0;               ///< the largest retreat planned (SweepRetreat) [m]
   double planner_clearance_m = 0.0;
   int planner_iterations = 0;
