@@ -84,6 +84,12 @@ bool ValidStance(const core::Contact& a, const core::Contact& b) {
          a.foot <= core::kRight && b.foot <= core::kRight;
 }
 
+// The reach box is a box: backward and forward ends on either side of the foot, a positive stance width range, a
+// positive heading change (NaN fails every comparison).
+bool ValidReach(const StepReach& r) {
+  return r.x_min_m < 0.0 && r.x_max_m > 0.0 && r.y_min_m > 0.0 && r.y_max_m > r.y_min_m && r.yaw_max_rad > 0.0;
+}
+
 bool AtGoal(const Pose& P, const Vec3& goal) {
   return std::hypot(P.x - goal.x(), P.y - goal.y()) <= 1e-6 && std::fabs(WrapAngle(P.yaw - goal.z())) <= 1e-6;
 }
@@ -105,9 +111,7 @@ core::Status ValidateGoalGait(const GoalGaitParams& p) noexcept {
       p.face_goal_within_m < 0.0 || p.arrive_tolerance_m < 0.0 || p.arrive_tolerance_rad < 0.0)
     return core::Status::kInvalidInput;
   const StepReach& r = p.reach;
-  if (!(r.x_min_m < 0.0) || !(r.x_max_m > 0.0) || !(r.y_min_m > 0.0) || !(r.y_max_m > r.y_min_m) ||
-      !(r.yaw_max_rad > 0.0))
-    return core::Status::kInvalidInput;
+  if (!ValidReach(r)) return core::Status::kInvalidInput;
   // The nominal pattern must fit the reach: every step of the midline, at the widest, stays inside the box.
   if (p.step_width_m - p.max_sideways_m < r.y_min_m - 1e-9 || p.step_width_m + SidewaysOut(p) > r.y_max_m + 1e-9 ||
       p.max_forward_m > r.x_max_m + 1e-9 || p.max_backward_m > -r.x_min_m + 1e-9 ||
@@ -151,9 +155,13 @@ double ReachViolation(const StepReach& r, const core::Contact& prev, const core:
   return v;
 }
 
+double MidlineYaw(const core::Contact& a, const core::Contact& b) noexcept {
+  return std::atan2(std::sin(a.yaw) + std::sin(b.yaw), std::cos(a.yaw) + std::cos(b.yaw));
+}
+
 std::uint8_t FirstSwingFoot(const core::Contact& left, const core::Contact& right, const Vec3& goal) noexcept {
   const double x = 0.5 * (left.p_WS.x() + right.p_WS.x()), y = 0.5 * (left.p_WS.y() + right.p_WS.y());
-  const double yaw = std::atan2(std::sin(left.yaw) + std::sin(right.yaw), std::cos(left.yaw) + std::cos(right.yaw));
+  const double yaw = MidlineYaw(left, right);
   const double dx = goal.x() - x, dy = goal.y() - y;
   const double lateral = -std::sin(yaw) * dx + std::cos(yaw) * dy;
   const double d = std::hypot(dx, dy);
@@ -270,9 +278,7 @@ core::Status StepInPlacePlan(const GoalGaitParams& p, const core::Contact& stanc
 core::Status RetreatPlan(const GoalGaitParams& p, const StepReach& reach, const core::Contact& stance_next,
                          const core::Contact& stance_other, double t0, const Eigen::Vector2d& back, int steps,
                          core::ContactPlan* out) noexcept {
-  if (!back.allFinite() || !(reach.x_min_m < 0.0) || !(reach.y_max_m > reach.y_min_m) || !(reach.y_min_m > 0.0) ||
-      !(reach.yaw_max_rad > 0.0) || !(reach.x_max_m > 0.0))
-    return core::Status::kInvalidInput;
+  if (!back.allFinite() || !ValidReach(reach)) return core::Status::kInvalidInput;
   const core::Status s = StepInPlacePlan(p, stance_next, stance_other, t0, steps, out);
   if (s != core::Status::kOk) return s;
   const double len = back.norm();

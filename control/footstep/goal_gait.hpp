@@ -86,6 +86,9 @@ struct GoalPlanInfo {
 /// to (left for a goal straight ahead, as the nominal walk). @rt safe
 std::uint8_t FirstSwingFoot(const core::Contact& left, const core::Contact& right, const core::Vec3& goal) noexcept;
 
+/// The stance midline's heading between contacts a and b: the mean of their yaws (on the circle). @rt safe
+double MidlineYaw(const core::Contact& a, const core::Contact& b) noexcept;
+
 /// How far contact `c` is outside the reach of `prev` (0 inside) [m or rad, the largest excess]. @rt safe
 double ReachViolation(const StepReach& r, const core::Contact& prev, const core::Contact& c) noexcept;
 

@@ -101,7 +101,8 @@ void Controller::Init(const core::RobotDescription& desc, const ControllerParams
     throw core::ConfigError("detour: clearance_m, max_speed_mps, switch_gain_m must be finite and >= 0, spacing_m > 0.01 m");
   if (p_.wait_max_steps < 1 || !(p_.wait_near_m >= 0.0)) throw core::ConfigError("wait: max_steps >= 1, near_m >= 0");
   if (footstep::ValidateRetreat(p_.retreat) != core::Status::kOk)
-    throw core::ConfigError("wait: retreat_margin_m >= 0, retreat_horizon_s > 0, retreat_max_m > 0");
+    throw core::ConfigError("wait: retreat_margin_m >= 0, retreat_horizon_s > 0, retreat_max_m > 0, 0 <= "
+                            "retreat_min_m <= retreat_max_m, retreat_swing_phase in [0, 1], retreat_step_time_s > 0");
   {
     const double nodes = p_.retreat.step_time_s / p_.mpc.dt;
     if (std::fabs(nodes - std::round(nodes)) > 1e-6)
@@ -426,19 +427,11 @@ void Controller::ContinueGoalWalk(int foot, double t) noexcept {
     // (detour.hpp); otherwise (back 0) they are steps in place.
     const core::Contact& cn = nominal_.contact[static_cast<std::size_t>(o)];
     const core::Contact& ck = nominal_.contact[static_cast<std::size_t>(k)];
-    const double heading = std::atan2(std::sin(cn.yaw) + std::sin(ck.yaw), std::cos(cn.yaw) + std::cos(ck.yaw));
-    const double back = footstep::SweepRetreat(p_.retreat, mid, heading, obstacles_, p_.detour.max_speed_mps);
-    const Eigen::Vector2d d = -back * Eigen::Vector2d(std::cos(heading), std::sin(heading));
+    Eigen::Vector2d d;
+    const double back = SweepBack(cn, ck, mid, &d);
     if (footstep::RetreatPlan(RetreatGait(back), goal_gait_.reach, cn, ck, ck.t_touchdown, d, 4, &plan) ==
         core::Status::kOk) {
-      waiting_ = true;
-      ++waits_in_row_;
-      ++tel_.wait_steps;
-      if (back > 0.0) {
-        ++tel_.retreats;
-        tel_.retreat_max_m = std::max(tel_.retreat_max_m, back);
-      }
-      AdoptGoalPlan(plan);
+      BeginWaitStep(plan, back);
       return;
     }
   }
@@ -488,6 +481,25 @@ void Controller::AdoptGoalPlan(core::ContactPlan plan) noexcept {
   ++walk_seq_;  // planner replies in flight were for the old sequence
 }
 
+double Controller::SweepBack(const core::Contact& a, const core::Contact& b, const Eigen::Vector2d& mid,
+                             Eigen::Vector2d* d) const noexcept {
+  const double heading = footstep::MidlineYaw(a, b);
+  const double back = footstep::SweepRetreat(p_.retreat, mid, heading, obstacles_, p_.detour.max_speed_mps);
+  *d = -back * Eigen::Vector2d(std::cos(heading), std::sin(heading));
+  return back;
+}
+
+void Controller::BeginWaitStep(const core::ContactPlan& plan, double back) noexcept {
+  waiting_ = true;
+  ++waits_in_row_;
+  ++tel_.wait_steps;
+  if (back > 0.0) {
+    ++tel_.retreats;
+    tel_.retreat_max_m = std::max(tel_.retreat_max_m, back);
+  }
+  AdoptGoalPlan(plan);
+}
+
 footstep::GoalGaitParams Controller::RetreatGait(double back) const noexcept {
   footstep::GoalGaitParams g = goal_gait_;
   if (back > 0.0) g.step_time_s = p_.retreat.step_time_s;  // Init: a swing of at least capture.min_swing_s
@@ -521,10 +533,9 @@ void Controller::RetreatMidSwing(double t) noexcept {
   if (!(swing_s > 0.0) || (t - cl.t_liftoff) / swing_s > p_.retreat.max_swing_phase) return;
   const Eigen::Vector2d mid = 0.5 * (cs.p_WS.head<2>() + cl.p_WS.head<2>());
   if (!MovingObstacleNear(mid)) return;
-  const double heading = std::atan2(std::sin(cs.yaw) + std::sin(cl.yaw), std::cos(cs.yaw) + std::cos(cl.yaw));
-  const double back = footstep::SweepRetreat(p_.retreat, mid, heading, obstacles_, p_.detour.max_speed_mps);
+  Eigen::Vector2d d;
+  const double back = SweepBack(cs, cl, mid, &d);
   if (!(back > 0.0)) return;
-  const Eigen::Vector2d d = -back * Eigen::Vector2d(std::cos(heading), std::sin(heading));
   // The swing under way lands where it lifted off, moved back by up to one reach step, within reach of the stance.
   core::Contact land = cj;
   land.p_WS = cl.p_WS;
@@ -536,12 +547,7 @@ void Controller::RetreatMidSwing(double t) noexcept {
   if (footstep::RetreatPlan(RetreatGait(back), goal_gait_.reach, cs, land, cj.t_touchdown, rest, 4, &plan) !=
       core::Status::kOk)
     return;
-  waiting_ = true;
-  ++waits_in_row_;
-  ++tel_.wait_steps;
-  ++tel_.retreats;
-  tel_.retreat_max_m = std::max(tel_.retreat_max_m, back);
-  AdoptGoalPlan(plan);
+  BeginWaitStep(plan, back);
 }
 
 bool Controller::MovingObstacleNear(const Eigen::Vector2d& p) const noexcept {

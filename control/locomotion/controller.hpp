@@ -161,6 +161,12 @@ class Controller {
   /// Mid-swing, when the planner finds no safe plan and the stance stands in a moving obstacle's sweep: the wait
   /// starts now, its steps (the swing under way first) going back out of the sweep (RetreatPlan). @rt safe
   void RetreatMidSwing(double t) noexcept;
+  /// The wait's retreat from the stance midline `mid` between contacts a and b (SweepRetreat along their midline
+  /// heading): the distance back (0: none), and *d the midline's whole move. @rt safe
+  double SweepBack(const core::Contact& a, const core::Contact& b, const Eigen::Vector2d& mid,
+                   Eigen::Vector2d* d) const noexcept;
+  /// A wait's plan begins (at a touchdown or, retreating, mid-swing): counts it, adopts `plan`. @rt safe
+  void BeginWaitStep(const core::ContactPlan& plan, double back) noexcept;
   /// The goal gait for a wait's steps: the retreat's step time when going back (back > 0). @rt safe
   footstep::GoalGaitParams RetreatGait(double back) const noexcept;
   /// An obstacle moving faster than detour.max_speed_mps within wait_near_m of p (its footprint's edge). @rt safe
