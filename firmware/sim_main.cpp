@@ -610,6 +610,8 @@ int Main(int argc, char** argv) {
     j.Integer("retargets_cut", static_cast<long long>(sw.retargets_cut));
     j.Number("cut_max_m", sw.cut_max_m);
     j.Integer("mpc_footholds_ignored", static_cast<long long>(sw.mpc_footholds_ignored));
+    j.Integer("mpc_footholds_clamped", static_cast<long long>(sw.mpc_footholds_clamped));
+    j.Number("clamp_max_m", sw.clamp_max_m);
     j.EndObject();
   }
   // Goal walks: touchdowns after which the footsteps were steps in place (a moving obstacle left no safe plan).

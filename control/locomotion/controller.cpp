@@ -92,7 +92,8 @@ void Controller::Init(const core::RobotDescription& desc, const ControllerParams
     const double box = p_.mpc.foothold_box_m;
     swing_.Init(SwingConfig{p_.swing_height_m, p_.swing_sink_m, p_.swing_freeze_fraction,
                             p_.swing_retarget_accel_mps2,
-                            p_.swing_mpc_foothold_check && box > 0.0 ? std::sqrt(2.0) * box + 0.02 : 0.0});
+                            p_.swing_mpc_foothold_check && box > 0.0 ? std::sqrt(2.0) * box + 0.02 : 0.0,
+                            p_.swing_clamp_to_reach, p_.capture.reach});
   }
   if (!(p_.mpc_stale_s > p_.mpc.dt)) throw core::ConfigError("mpc.stale_s must exceed the node time mpc.dt");
   p_.capture.omega = std::sqrt(model::kGravity / p_.mpc.com_height);

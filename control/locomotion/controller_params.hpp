@@ -41,6 +41,9 @@ struct ControllerParams {
   /// The MPC's foothold replaces the planner's swing target only within sqrt(2) mpc.foothold_box_m + 2 cm of it
   /// (farther, the MPC plan was solved for an earlier target; swing_tracker.hpp). false: always (the former rule).
   bool swing_mpc_foothold_check = true;
+  /// The MPC's foothold is moved into the leg's reach (capture.reach: DRACO3's) of the other foot's contact before it:
+  /// the MPC bounds a foothold to a box around its target only (swing_tracker.hpp).
+  bool swing_clamp_to_reach = true;
   /// Push recovery: capture-point step adjustment at every MPC snapshot (capture_step.hpp); omega is derived from
   /// mpc.com_height at Init.
   bool capture_enabled = true;

@@ -10,6 +10,23 @@
 
 namespace strider::locomotion {
 
+Eigen::Vector2d SwingTracker::ReachableFoothold(const core::ContactPlan& planned, int next,
+                                                const Eigen::Vector2d& xy) noexcept {
+  if (next < 1) return xy;
+  // The other foot's contact before it (the plan alternates feet; a repeated foot has no such contact to check).
+  const core::Contact& prev = planned.contact[static_cast<std::size_t>(next - 1)];
+  core::Contact c = planned.contact[static_cast<std::size_t>(next)];
+  if (prev.foot == c.foot) return xy;
+  c.p_WS.head<2>() = xy;
+  (void)footstep::ClampToReach(cfg_.reach, prev, &c);  // x-y only is used: the yaw is the plan's
+  const double moved = (c.p_WS.head<2>() - xy).norm();
+  if (moved > 0.0) {
+    ++stats_.mpc_footholds_clamped;
+    stats_.clamp_max_m = std::max(stats_.clamp_max_m, moved);
+  }
+  return cfg_.clamp_to_reach ? Eigen::Vector2d(c.p_WS.head<2>()) : xy;
+}
+
 FootTarget SwingTracker::Update(int foot, double t, const core::ContactPlan& planned, const core::MpcPlan* mpc_plan,
                                 const core::Vec3& p_now) noexcept {
   const auto i = static_cast<std::size_t>(foot);
@@ -31,6 +48,7 @@ FootTarget SwingTracker::Update(int foot, double t, const core::ContactPlan& pla
   // Swing: from the liftoff position to the touchdown target between the bracketing contacts.
   double t0 = t, t1 = t + 0.1;
   core::Vec3 target = fr.p;
+  int next = -1;  // the contact the swing lands on
   for (int k = 0; k < planned.count; ++k) {
     const core::Contact& c = planned.contact[static_cast<std::size_t>(k)];
     if (c.foot != foot) continue;
@@ -38,6 +56,7 @@ FootTarget SwingTracker::Update(int foot, double t, const core::ContactPlan& pla
     if (c.t_touchdown > t) {
       t1 = c.t_touchdown;
       target = c.p_WS;
+      next = k;
       break;
     }
   }
@@ -48,7 +67,7 @@ FootTarget SwingTracker::Update(int foot, double t, const core::ContactPlan& pla
       const Eigen::Vector2d mpc_xy = at_touchdown.p_foot[i].head<2>();
       if (cfg_.mpc_foothold_tolerance_m <= 0.0 ||
           (mpc_xy - target.head<2>()).norm() <= cfg_.mpc_foothold_tolerance_m)
-        target.head<2>() = mpc_xy;
+        target.head<2>() = ReachableFoothold(planned, next, mpc_xy);
       else
         ++stats_.mpc_footholds_ignored;
     }

@@ -9,6 +9,7 @@
 #include "control/core/messages/contact_plan.hpp"
 #include "control/core/messages/mpc_plan.hpp"
 #include "control/core/robot_dims.hpp"
+#include "control/footstep/goal_gait.hpp"
 #include "control/wbc/swing_trajectory.hpp"
 
 namespace strider::locomotion {
@@ -26,6 +27,10 @@ struct SwingConfig {
   /// The MPC bounds its footholds to a box around the target it was given; farther away, the MPC plan was solved for
   /// an earlier target (a failed solve re-publishes the previous plan) and the planner's newer target is used.
   double mpc_foothold_tolerance_m = 0.0;
+  /// An MPC foothold is moved into `reach` of the other foot's contact before it (the MPC's box bounds it around the
+  /// target only, not against the stance foot). Off: it is only counted (SwingStats::mpc_footholds_clamped).
+  bool clamp_to_reach = false;
+  footstep::StepReach reach{};
 };
 
 /// Counters since Init.
@@ -34,6 +39,9 @@ struct SwingStats {
   std::uint32_t retargets_cut = 0;     ///< of those, cut to the acceleration bound
   double cut_max_m = 0.0;              ///< largest part of a move that was cut [m]
   std::uint32_t mpc_footholds_ignored = 0;  ///< swing ticks whose MPC foothold was too far from the planner's target
+  std::uint32_t mpc_footholds_clamped = 0;  ///< swing ticks whose MPC foothold lay outside the leg's reach (moved
+                                            ///< into it when clamp_to_reach is on)
+  double clamp_max_m = 0.0;                 ///< the farthest outside [m]
 };
 
 /// One foot's reference for the whole-body controller at one tick (world frame W).
@@ -49,10 +57,10 @@ struct FootTarget {
 /// Per-foot swing state across ticks. A foot in stance holds its measured sole; at liftoff its swing starts from the
 /// measured sole toward the touchdown target: the planner's next contact of the foot, moved in x-y to the MPC's
 /// foothold when the MPC plan covers the touchdown (its x-y tracking is deliberately light, paper Sec. IV-A.2) and
-/// that foothold lies within `mpc_foothold_tolerance_m` of the planner's contact. While
-/// less than `freeze_fraction` of the swing has passed, a moved target or touchdown time re-plans the x-y path from
-/// the current reference (SwingPathXY: continuous position, velocity, acceleration), by at most what
-/// `retarget_accel_mps2` allows in the time left; after it the target holds.
+/// that foothold lies within `mpc_foothold_tolerance_m` of the planner's contact, clamped (clamp_to_reach) into the
+/// leg's reach of the other foot's contact before it. While less than `freeze_fraction` of the swing has passed, a
+/// moved target or touchdown time re-plans the x-y path from the current reference (SwingPathXY: continuous position,
+/// velocity, acceleration), by at most what `retarget_accel_mps2` allows in the time left; after it the target holds.
 class SwingTracker {
  public:
   /// @rt init-only
@@ -83,6 +91,10 @@ class SwingTracker {
     Eigen::Vector2d requested = Eigen::Vector2d::Zero();  // the target last asked for (x-y)
     wbc::SwingPathXY xy;
   };
+  /// `xy` (the MPC's foothold for contact `next` of `planned`) moved into the reach of contact next - 1 when that is
+  /// the other foot's and clamp_to_reach is on (counted either way). @rt safe
+  Eigen::Vector2d ReachableFoothold(const core::ContactPlan& planned, int next, const Eigen::Vector2d& xy) noexcept;
+
   SwingConfig cfg_;
   SwingStats stats_;
   std::array<Foot, core::kNumFeet> feet_{};

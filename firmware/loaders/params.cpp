@@ -295,6 +295,7 @@ void ApplyParamsYaml(const std::string& yaml, const std::string& origin, Control
     p->swing_retarget_accel_mps2 =
         g->Double("swing_retarget_accel_mps2", 0.0, 1000.0, "m/s^2", p->swing_retarget_accel_mps2);
     p->swing_mpc_foothold_check = g->Bool("swing_mpc_foothold_check", p->swing_mpc_foothold_check);
+    p->swing_clamp_to_reach = g->Bool("swing_clamp_to_reach", p->swing_clamp_to_reach);
     g->Finish();
   }
   top.Finish();

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 // SwingTracker: a mid-swing retarget is continuous and adds no more x-y acceleration than its bound (a late move is
-// cut to what the time left allows, an early one is not), and an MPC foothold is used only near the planner's target.
+// cut to what the time left allows, an early one is not), an MPC foothold is used only near the planner's target, and
+// it is clamped into the leg's reach of the other foot.
 #include "control/locomotion/swing_tracker.hpp"
 
 #include <gtest/gtest.h>
@@ -142,6 +143,40 @@ TEST(SwingTrackerTest, TheMpcFootholdIsUsedOnlyNearThePlannersTarget) {
   cfg.mpc_foothold_tolerance_m = 0.0;  // no check: the MPC's foothold wins
   const SwingRun unchecked = Swing(cfg, target, target, 10.0, &far);
   EXPECT_LT((unchecked.landed - Eigen::Vector2d(-0.1, 0.1)).norm(), 1e-3);
+}
+
+TEST(SwingTrackerTest, TheMpcFootholdIsClampedIntoTheLegsReach) {
+  // The right foot stands at (0, -0.1), heading 0: the left foot may land 0.14-0.45 m to its left, -0.25..0.40 m
+  // along it (DRACO3's reach).
+  const core::Vec3 target(0.3, 0.1, 0.0);
+  SwingConfig cfg = Config(0.0);
+  cfg.clamp_to_reach = true;
+  cfg.reach = footstep::StepReach{-0.25, 0.40, 0.14, 0.45, 0.6};
+  struct Case {
+    core::Vec3 mpc;
+    Eigen::Vector2d landed;
+  };
+  const Case cases[] = {
+      {core::Vec3(0.35, 0.2, 0.0), Eigen::Vector2d(0.35, 0.2)},     // inside: used as it is
+      {core::Vec3(0.1, -0.15, 0.0), Eigen::Vector2d(0.1, 0.04)},    // across the right foot: the narrowest stance
+      {core::Vec3(0.6, 0.5, 0.0), Eigen::Vector2d(0.40, 0.35)},     // too far forward and out: the corner
+      {core::Vec3(-0.4, 0.1, 0.0), Eigen::Vector2d(-0.25, 0.1)},    // too far back
+  };
+  for (const Case& c : cases) {
+    const core::MpcPlan mpc = MpcWithLeftFoot(c.mpc);
+    const SwingRun run = Swing(cfg, target, target, 10.0, &mpc);
+    EXPECT_LT((run.landed - c.landed).norm(), 1e-3) << c.mpc.transpose();
+    const bool inside = (c.mpc.head<2>() - c.landed).norm() < 1e-9;
+    EXPECT_EQ(run.stats.mpc_footholds_clamped == 0u, inside) << c.mpc.transpose();
+    EXPECT_NEAR(run.stats.clamp_max_m, (c.mpc.head<2>() - c.landed).norm(), 1e-9) << c.mpc.transpose();
+  }
+  // Off: the MPC's foothold as it is, across the other foot (counted, 0.19 m outside).
+  cfg.clamp_to_reach = false;
+  const core::MpcPlan across = MpcWithLeftFoot(core::Vec3(0.1, -0.15, 0.0));
+  const SwingRun off = Swing(cfg, target, target, 10.0, &across);
+  EXPECT_LT((off.landed - Eigen::Vector2d(0.1, -0.15)).norm(), 1e-3);
+  EXPECT_GT(off.stats.mpc_footholds_clamped, 500u);
+  EXPECT_NEAR(off.stats.clamp_max_m, 0.19, 1e-9);
 }
 
 TEST(SwingTracker, WasStanceIsFalseUntilTheLandingTickIsTracked) {

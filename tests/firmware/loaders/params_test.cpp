@@ -32,7 +32,8 @@ TEST(ParamsTest, OverridesApplyAndTheRestKeepsItsDefault) {
                   "estimator: {load_trust: true, trust_load_hi_n: 250}\n"
                   "detour: {enabled: false, clearance_m: 0.7, merge_overlapping: true}\nwait: {enabled: false, max_steps: 4,\n"
                   "      retreat: true, retreat_margin_m: 0.3, retreat_step_time_s: 0.6}\n"
-                  "gait: {swing_retarget_accel_mps2: 35, swing_mpc_foothold_check: false}\ngoal_walk: {sideways_out_m: 0.1}\n"
+                  "gait: {swing_retarget_accel_mps2: 35, swing_mpc_foothold_check: false,\n"
+                  "      swing_clamp_to_reach: false}\ngoal_walk: {sideways_out_m: 0.1}\n"
                   "capture: {viability: true, viability_open_floor: true, viability_back_m: 0.12, cop_y_m: 0.04,\n"
                   "          viability_timing: false, timing_cop_y_m: 0.02}\n",
                   "p.yaml", &p);
@@ -71,6 +72,8 @@ TEST(ParamsTest, OverridesApplyAndTheRestKeepsItsDefault) {
   EXPECT_DOUBLE_EQ(p.swing_height_m, def.swing_height_m);
   EXPECT_TRUE(def.swing_mpc_foothold_check);
   EXPECT_FALSE(p.swing_mpc_foothold_check);
+  EXPECT_TRUE(def.swing_clamp_to_reach);
+  EXPECT_FALSE(p.swing_clamp_to_reach);
   EXPECT_TRUE(p.capture.viability);
   EXPECT_TRUE(p.capture.viability_open_floor);
   EXPECT_FALSE(def.capture.viability_open_floor);
