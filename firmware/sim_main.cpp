@@ -558,6 +558,7 @@ int Main(int argc, char** argv) {
   j.Number("sim_time_s", world.time());
   j.Bool("fell", observer.fell());
   j.Integer("collisions", world.collision_count());
+  j.Integer("foot_overlap_ticks", world.foot_overlap_ticks());
   j.Number("min_obstacle_clearance_m", scenario.obstacles.empty() ? std::numeric_limits<double>::quiet_NaN() : world.min_clearance());
   const core::Vec3 b = observer.final_base();
   j.Numbers("base_final_xyz", {b.x(), b.y(), b.z()});

@@ -126,6 +126,8 @@ struct World::Impl {
   std::array<std::array<bool, core::kMaxObstacles>, core::kMaxCollisions> touching_prev{};
   int collision_count = 0;
   std::int64_t contact_ticks = 0;
+  std::int64_t foot_overlap_ticks = 0;
+  std::array<int, core::kNumFeet> foot_geom{{-1, -1}};  // collision index of each foot's box
   double min_clearance = std::numeric_limits<double>::infinity();
   std::array<Vec3, core::kNumFeet> foot_force{Vec3::Zero(), Vec3::Zero()};
 
@@ -270,6 +272,7 @@ void World::Impl::Build() {
 
   // Collision primitives of the robot.
   const auto feet = FindFootBoxes(desc);
+  foot_geom = feet;
   for (int c = 0; c < desc.num_collisions; ++c) {
     const auto& col = desc.collisions[static_cast<std::size_t>(c)];
     dGeomID g = nullptr;
@@ -728,6 +731,11 @@ core::Status World::Step() noexcept {
   if (quick) w.rand_state = dRandGetSeed();
   ++w.steps;
   if (touched) ++w.contact_ticks;
+  // The robot's own links do not collide in this model (no contact joints between them): count the control steps
+  // whose foot boxes overlap, which the real robot could not do.
+  if (dCollide(w.geom[static_cast<std::size_t>(w.foot_geom[0])], w.geom[static_cast<std::size_t>(w.foot_geom[1])], 1,
+               &w.scratch[0].geom, sizeof(dContact)) > 0)
+    ++w.foot_overlap_ticks;
   w.UpdateMeasurements(false);
   w.UpdateClearance();
   if (touched) w.min_clearance = 0.0;
@@ -810,6 +818,7 @@ core::ObstacleSet World::obstacle_states(double t) const noexcept {
 
 int World::collision_count() const noexcept { return impl_->collision_count; }
 std::int64_t World::contact_ticks() const noexcept { return impl_->contact_ticks; }
+std::int64_t World::foot_overlap_ticks() const noexcept { return impl_->foot_overlap_ticks; }
 double World::min_clearance() const noexcept { return impl_->min_clearance; }
 int World::contact_overflows() const noexcept { return impl_->contact_overflows; }
 

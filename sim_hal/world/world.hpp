@@ -110,6 +110,9 @@ class World {
   int collision_count() const noexcept;
   /// Control steps in which any robot primitive touched any obstacle.
   std::int64_t contact_ticks() const noexcept;
+  /// Control steps after which the two feet's collision boxes overlap. The model has no contacts between the robot's
+  /// own links, so feet can pass through each other here and not on the robot: this counts it (0 expected).
+  std::int64_t foot_overlap_ticks() const noexcept;
   /// Minimum over the control steps so far (sampled after each Step() and SetState()) of the distance between any
   /// robot collision primitive and any obstacle [m]; 0 once they touched; +infinity without obstacles.
   double min_clearance() const noexcept;

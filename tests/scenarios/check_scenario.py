@@ -5,6 +5,8 @@ usage: check_scenario.py STRIDER_SIM OUT_DIR SCENARIO [--args "..."] [--expect k
   --expect fell=false goal_reached=true collisions=0 mpc.deadline_misses=0 rt_heap_allocations=0
   --max    max_estimation_error_m=0.05   (numeric upper bounds)
   --min    min_obstacle_clearance_m=0.0  (numeric lower bounds)
+Every run must also keep its feet apart (foot_overlap_ticks = 0: the simulation does not collide the robot with itself,
+so a step across the other foot would otherwise pass) unless --allow-foot-overlap is given.
 Prints the summary's key figures; exits 1 on the first unmet expectation."""
 import argparse
 import json
@@ -40,6 +42,8 @@ def main():
     ap.add_argument("--max", nargs="*", default=[])
     ap.add_argument("--min", nargs="*", default=[])
     ap.add_argument("--exit-code", type=int, default=0)
+    ap.add_argument("--allow-foot-overlap", action="store_true",
+                    help="do not require foot_overlap_ticks = 0 (a run meant to fall)")
     ap.add_argument("--any-exit-code", action="store_true",
                     help="do not check the exit code (a fault is allowed; the expectations still are checked)")
     a = ap.parse_args()
@@ -52,14 +56,17 @@ def main():
         sys.exit("no summary.json (exit code %d)" % rc)
     s = json.load(open(path))
     print(json.dumps({k: s[k] for k in ("scenario", "sim_time_s", "fell", "goal_reached", "collisions",
-                                        "min_obstacle_clearance_m", "base_final_xyz", "rt_heap_allocations",
-                                        "max_estimation_error_m", "faults")}, indent=None))
+                                        "foot_overlap_ticks", "min_obstacle_clearance_m", "base_final_xyz",
+                                        "rt_heap_allocations", "max_estimation_error_m", "faults")}, indent=None))
     print("mpc:", s["mpc"], "timing p50/p99 [mpc ms, planner us, wbc us]:",
           [(round(s["timing"][k]["p50"], 2), round(s["timing"][k]["p99"], 2))
            for k in ("mpc_solve_ms", "planner_solve_us", "wbc_tick_us")])
     failed = []
     if rc != a.exit_code and not (a.any_exit_code and rc in (0, 1)):
         failed.append("exit code %d, expected %d" % (rc, a.exit_code))
+    if not a.allow_foot_overlap and s.get("foot_overlap_ticks", 0) != 0:
+        failed.append("foot_overlap_ticks = %r, expected 0 (the feet passed through each other)"
+                      % s["foot_overlap_ticks"])
     for e in a.expect:
         k, v = e.split("=", 1)
         if get(s, k) != parse_value(v):

@@ -509,6 +509,26 @@ TEST(WorldTest, MinClearanceMatchesTheHandComputedGapForSphereAndBox) {
   }
 }
 
+TEST(WorldTest, OverlappingFeetAreCounted) {
+  // Floating without gravity: zero joints keep the feet 0.2 m apart; both hips adducted by 0.15 rad bring each foot
+  // about 0.1 m inward, onto the midline, so the boxes overlap (links pass through each other in this model).
+  WorldConfig cfg;
+  cfg.gravity_W = Vec3::Zero();
+  {
+    World w(Desc(), cfg);
+    ASSERT_EQ(w.SetState(Floating(3.0), VelocityVector::Zero()), core::Status::kOk);
+    for (int i = 0; i < 20; ++i) ASSERT_EQ(w.Step(), core::Status::kOk);
+    EXPECT_EQ(w.foot_overlap_ticks(), 0);
+  }
+  core::JointVector crossed = core::JointVector::Zero();
+  crossed[core::JointIndex(core::JointId::kLHipAa)] = -0.15;
+  crossed[core::JointIndex(core::JointId::kRHipAa)] = 0.15;
+  World w(Desc(), cfg);
+  ASSERT_EQ(w.SetState(Floating(3.0, crossed), VelocityVector::Zero()), core::Status::kOk);
+  for (int i = 0; i < 20; ++i) ASSERT_EQ(w.Step(), core::Status::kOk);
+  EXPECT_EQ(w.foot_overlap_ticks(), 20);
+}
+
 TEST(WorldTest, CollisionWithAnObstacleIsCountedOnce) {
   const core::CollisionDesc torso = TorsoBox();
   const double top = 3.0 + torso.X_BG.p.z() + 0.5 * torso.size.z();
