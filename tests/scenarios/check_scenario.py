@@ -6,7 +6,7 @@ usage: check_scenario.py STRIDER_SIM OUT_DIR SCENARIO [--args "..."] [--expect k
   --max    max_estimation_error_m=0.05   (numeric upper bounds)
   --min    min_obstacle_clearance_m=0.0  (numeric lower bounds)
 Every run must also keep its feet apart (foot_overlap_ticks = 0: the simulation does not collide the robot with itself,
-so a step across the other foot would otherwise pass) unless --allow-foot-overlap is given.
+so a step across the other foot would otherwise pass).
 Prints the summary's key figures; exits 1 on the first unmet expectation."""
 import argparse
 import json
@@ -42,8 +42,6 @@ def main():
     ap.add_argument("--max", nargs="*", default=[])
     ap.add_argument("--min", nargs="*", default=[])
     ap.add_argument("--exit-code", type=int, default=0)
-    ap.add_argument("--allow-foot-overlap", action="store_true",
-                    help="do not require foot_overlap_ticks = 0 (a run meant to fall)")
     ap.add_argument("--any-exit-code", action="store_true",
                     help="do not check the exit code (a fault is allowed; the expectations still are checked)")
     a = ap.parse_args()
@@ -64,7 +62,7 @@ def main():
     failed = []
     if rc != a.exit_code and not (a.any_exit_code and rc in (0, 1)):
         failed.append("exit code %d, expected %d" % (rc, a.exit_code))
-    if not a.allow_foot_overlap and s.get("foot_overlap_ticks", 0) != 0:
+    if s.get("foot_overlap_ticks", 0) != 0:
         failed.append("foot_overlap_ticks = %r, expected 0 (the feet passed through each other)"
                       % s["foot_overlap_ticks"])
     for e in a.expect:
