@@ -279,6 +279,7 @@ struct RunOutcome {
   int collisions = 0;
   int exit_code = 0;
   long long side_switches = 0;  // summary planner.side_switches
+  long long foot_overlap_ticks = 0;  // summary foot_overlap_ticks (the simulation does not collide the feet)
   std::string first_fault;  // "" = none
   double first_fault_s = kNaN, first_contact_s = kNaN, fall_s = kNaN;
   std::string summary = "null";  // raw JSON
@@ -368,6 +369,7 @@ RunOutcome ReadOutcome(const std::string& dir, int exit_code, bool has_goal) {
   const std::string* col = Find(m, "collisions");
   o.collisions = col == nullptr ? 1 : std::atoi(col->c_str());
   o.contact = o.collisions > 0;
+  if (const std::string* fo = Find(m, "foot_overlap_ticks")) o.foot_overlap_ticks = std::atoll(fo->c_str());
   const std::string* goal = Find(m, "goal_reached");
   o.goal = goal != nullptr && *goal == "true";
   const std::string* unreachable = Find(m, "goal_unreachable");  // goal-form walks (summary.json)
@@ -539,8 +541,8 @@ std::string ObstacleDoc(Members doc, const std::vector<std::string>& runs, const
   std::map<std::string, int> counts;
   for (const char* k : kOutcomes) counts[k] = 0;
   std::vector<int> failed;
-  long long switches = 0, switch_max = 0;
-  int switch_runs = 0;
+  long long switches = 0, switch_max = 0, overlap_max = 0;
+  int switch_runs = 0, overlap_runs = 0;
   for (const std::string& r : runs) {
     const Members m = ObjectMembers(r, "campaign.json run");
     const std::string outcome = Unquote(Need(m, "outcome", "campaign.json run"));
@@ -550,6 +552,11 @@ std::string ObstacleDoc(Members doc, const std::vector<std::string>& runs, const
       switches += k;
       switch_max = std::max(switch_max, k);
       switch_runs += k > 0 ? 1 : 0;
+    }
+    if (const std::string* fo = Find(m, "foot_overlap_ticks")) {
+      const long long k = std::atoll(fo->c_str());
+      overlap_max = std::max(overlap_max, k);
+      overlap_runs += k > 0 ? 1 : 0;
     }
     if (outcome != "success") failed.push_back(std::atoi(Need(m, "index", "campaign.json run").c_str()));
   }
@@ -563,6 +570,8 @@ std::string ObstacleDoc(Members doc, const std::vector<std::string>& runs, const
   t.EndArray();
   t.BeginObject("side_switches").Integer("total", switches).Integer("runs_with_any", switch_runs)
       .Integer("max_per_run", switch_max).EndObject();
+  t.BeginObject("foot_overlap").Integer("runs_with_any", overlap_runs).Integer("max_ticks_per_run", overlap_max)
+      .EndObject();
   t.EndObject();
   doc.emplace_back("totals", Indent(t.str(), 2));
   if (counts_out != nullptr) *counts_out = counts;
@@ -613,6 +622,7 @@ std::string ObstacleRunBlock(int i, std::uint64_t seed, const Scenario& s, const
   else j.String("first_fault", o.first_fault);
   j.Number("first_fault_s", o.first_fault_s).Number("first_contact_s", o.first_contact_s).Number("fall_s", o.fall_s);
   j.Integer("side_switches", o.side_switches);
+  j.Integer("foot_overlap_ticks", o.foot_overlap_ticks);
   j.Integer("exit_code", o.exit_code).Raw("summary", o.summary).EndObject();
   return Indent(j.str(), 4);
 }

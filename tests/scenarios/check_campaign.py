@@ -101,6 +101,11 @@ def main():
                           s["sim_time_s"] >= rest + 2.0 - 0.01)
             check("run %d: side_switches %s is the summary's" % (r["index"], r.get("side_switches")),
                   r.get("side_switches") == s["planner"]["side_switches"])
+            check("run %d: foot_overlap_ticks %s is the summary's" % (r["index"], r.get("foot_overlap_ticks")),
+                  r.get("foot_overlap_ticks") == s["foot_overlap_ticks"])
+            if not r["fell"]:
+                check("run %d: the feet never passed through each other (foot_overlap_ticks 0)" % r["index"],
+                      s["foot_overlap_ticks"] == 0)
             if a.min_stance_width is not None and not r["fell"]:
                 widths = touchdown_widths(os.path.join(a.out, "runs", str(r["index"]), "log.csv"))
                 t_min, w_min = min(widths, key=lambda x: x[1]) if widths else (0.0, math.inf)
@@ -116,6 +121,10 @@ def main():
         check("totals: side switches %s agree with the runs" % sw,
               sw.get("total") == sum(per_run) and sw.get("max_per_run") == max(per_run) and
               sw.get("runs_with_any") == sum(k > 0 for k in per_run))
+        fo = t.get("foot_overlap", {})
+        per_run = [r["foot_overlap_ticks"] for r in runs]
+        check("totals: foot overlap %s agrees with the runs" % fo,
+              fo.get("runs_with_any") == sum(k > 0 for k in per_run) and fo.get("max_ticks_per_run") == max(per_run))
         rate = t["success_rate"]
         if a.min_success_rate is not None:
             check("success rate %.2f >= %.2f" % (rate, a.min_success_rate), rate >= a.min_success_rate - 1e-12)
