@@ -533,6 +533,20 @@ void AddShard(Members* doc, const Shard& shard) {
   if (shard.given) doc->emplace_back("shard", "{\"k\": " + JInt(shard.k) + ", \"n\": " + JInt(shard.n) + "}");
 }
 
+/// A per-run count of the run blocks (a member such as side_switches): its sum, its largest value, the runs with any.
+struct RunCount {
+  long long total = 0, max = 0;
+  int runs_with_any = 0;
+  void Add(const Members& run, const char* key) {
+    const std::string* v = Find(run, key);
+    if (v == nullptr) return;
+    const long long k = std::atoll(v->c_str());
+    total += k;
+    max = std::max(max, k);
+    runs_with_any += k > 0 ? 1 : 0;
+  }
+};
+
 /// campaign.json of an obstacle campaign (or shard) from its header and the run blocks (by index).
 std::string ObstacleDoc(Members doc, const std::vector<std::string>& runs, const Shard& shard,
                         std::map<std::string, int>* counts_out = nullptr) {
@@ -541,23 +555,13 @@ std::string ObstacleDoc(Members doc, const std::vector<std::string>& runs, const
   std::map<std::string, int> counts;
   for (const char* k : kOutcomes) counts[k] = 0;
   std::vector<int> failed;
-  long long switches = 0, switch_max = 0, overlap_max = 0;
-  int switch_runs = 0, overlap_runs = 0;
+  RunCount switches, overlap;
   for (const std::string& r : runs) {
     const Members m = ObjectMembers(r, "campaign.json run");
     const std::string outcome = Unquote(Need(m, "outcome", "campaign.json run"));
     ++counts[outcome];
-    if (const std::string* sw = Find(m, "side_switches")) {
-      const long long k = std::atoll(sw->c_str());
-      switches += k;
-      switch_max = std::max(switch_max, k);
-      switch_runs += k > 0 ? 1 : 0;
-    }
-    if (const std::string* fo = Find(m, "foot_overlap_ticks")) {
-      const long long k = std::atoll(fo->c_str());
-      overlap_max = std::max(overlap_max, k);
-      overlap_runs += k > 0 ? 1 : 0;
-    }
+    switches.Add(m, "side_switches");
+    overlap.Add(m, "foot_overlap_ticks");
     if (outcome != "success") failed.push_back(std::atoi(Need(m, "index", "campaign.json run").c_str()));
   }
   const int n = static_cast<int>(runs.size()), ok = counts["success"];
@@ -568,10 +572,10 @@ std::string ObstacleDoc(Members doc, const std::vector<std::string>& runs, const
   t.EndObject().BeginArray("failed_runs");
   for (const int i : failed) t.Integer(nullptr, i);
   t.EndArray();
-  t.BeginObject("side_switches").Integer("total", switches).Integer("runs_with_any", switch_runs)
-      .Integer("max_per_run", switch_max).EndObject();
-  t.BeginObject("foot_overlap").Integer("runs_with_any", overlap_runs).Integer("max_ticks_per_run", overlap_max)
-      .EndObject();
+  t.BeginObject("side_switches").Integer("total", switches.total).Integer("runs_with_any", switches.runs_with_any)
+      .Integer("max_per_run", switches.max).EndObject();
+  t.BeginObject("foot_overlap").Integer("runs_with_any", overlap.runs_with_any)
+      .Integer("max_ticks_per_run", overlap.max).EndObject();
   t.EndObject();
   doc.emplace_back("totals", Indent(t.str(), 2));
   if (counts_out != nullptr) *counts_out = counts;
